@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// binner.cpp — stage 4: bounding-box binning into per-chunk lists and their ordered merge.
+#include "core/binner.h"
+
+#include <algorithm>
+
+#include <tbb/parallel_for.h>
+
+namespace tessera {
+
+void BinGrid::reset(int w, int h, int size) {
+    width = w;
+    height = h;
+    binSize = size;
+    binsX = (w + size - 1) / size;
+    binsY = (h + size - 1) / size;
+    const size_t n = size_t(binsX) * size_t(binsY);
+    if (lists.size() == n) {
+        for (auto& l : lists) l.clear();  // keep the capacity of the last frame
+    } else {
+        lists.assign(n, {});
+    }
+}
+
+RectPx BinGrid::binRect(int bx, int by) const {
+    RectPx r;
+    r.x0 = bx * binSize;
+    r.y0 = by * binSize;
+    r.x1 = std::min(width, r.x0 + binSize);
+    r.y1 = std::min(height, r.y0 + binSize);
+    return r;
+}
+
+void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count,
+                  ThreadBinLists& lists) {
+    if (lists.lists.size() != grid.binCount()) lists.lists.assign(grid.binCount(), {});
+    for (uint32_t i = first; i < first + count; ++i) {
+        const RectPx& b = tris[i].bbox;
+        const int bx0 = b.x0 / grid.binSize, bx1 = (b.x1 - 1) / grid.binSize;
+        const int by0 = b.y0 / grid.binSize, by1 = (b.y1 - 1) / grid.binSize;
+        for (int by = by0; by <= by1; ++by)
+            for (int bx = bx0; bx <= bx1; ++bx)
+                lists.lists[size_t(by) * size_t(grid.binsX) + size_t(bx)].push_back(&tris[i]);
+    }
+}
+
+void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
+    tbb::parallel_for(size_t(0), grid.binCount(), [&](size_t bin) {
+        std::vector<const SetupTriangle*>& dst = grid.lists[bin];
+        size_t total = dst.size();
+        for (const ThreadBinLists& c : chunks)
+            if (bin < c.lists.size()) total += c.lists[bin].size();
+        dst.reserve(total);
+        for (const ThreadBinLists& c : chunks)
+            if (bin < c.lists.size()) dst.insert(dst.end(), c.lists[bin].begin(), c.lists[bin].end());
+    });
+}
+
+}  // namespace tessera

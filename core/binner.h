@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// binner.h — stage 4 of 6. Sorts set-up triangles into square bins (64x64 pixels by
+// default). In: SetupTriangle[] in submission order (stage 3). Out: BinGrid, one list per
+// bin, consumed by raster (stage 5) with one worker thread per bin.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/triangle_setup.h"
+
+namespace tessera {
+
+/// Per bin, the triangles whose bounding box touches it, in submission order (needed for
+/// the contract's depth-tie rule and a deterministic image). Entries point into the
+/// front end's per-chunk setup arrays, which stay put until the frame is rasterized.
+struct BinGrid {
+    int binSize = kDefaultBinSize;  // pixels; a multiple of kTileSize
+    int binsX = 0, binsY = 0;
+    int width = 0, height = 0;
+    std::vector<std::vector<const SetupTriangle*>> lists;  // binsY * binsX, row-major
+
+    void reset(int width, int height, int binSize);
+    RectPx binRect(int bx, int by) const;
+    size_t binCount() const { return lists.size(); }
+};
+
+/// A thread's private lists for a contiguous chunk of triangles, merged in chunk order.
+struct ThreadBinLists {
+    std::vector<std::vector<const SetupTriangle*>> lists;
+};
+
+/// Appends each triangle of tris[first, first + count) to every bin its pixel
+/// bounding box overlaps. Called per worker thread on a contiguous chunk; writes only to
+/// `lists`, which that thread owns.
+void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count,
+                  ThreadBinLists& lists);
+
+/// Concatenates chunk lists into the grid, chunk by chunk: submission order is kept
+/// whatever the thread count. Parallel over bins.
+void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks);
+
+}  // namespace tessera

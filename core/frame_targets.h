@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// frame_targets.h — the visibility buffer (the seam between raster, stage 5, and shade,
+// stage 6) and the shaded frame targets (HDR colour, Z, optional AOVs).
+// Row-major, row 0 at the top. Each bin's pixels are written by one worker thread.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "core/types.h"
+
+namespace tessera {
+
+/// Depth key stored in the visibility buffer: larger is nearer. Perspective: 1/w = 1/Z,
+/// linear in screen space and finest where it matters (near the eye); orthographic: -Z.
+/// Background is -inf, so every fragment beats it.
+inline constexpr float kBackgroundDepthKey = -std::numeric_limits<float>::infinity();
+
+/// Per pixel: depth key, instId, primId. Written by raster (or by a ray caster), read by
+/// shade, which rebuilds everything else from the ids.
+struct VisibilityBuffer {
+    int width = 0, height = 0;
+    std::vector<float> depthKey;
+    std::vector<uint32_t> instId;
+    std::vector<uint32_t> primId;
+
+    void resize(int w, int h);
+    void clear();  // background everywhere
+    size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
+    bool covered(size_t i) const { return instId[i] != kNoId; }
+};
+
+/// What the shading pass writes: the contract's EXR channels.
+struct FrameTargets {
+    int width = 0, height = 0;
+    std::vector<float> rgba;    // 4 per pixel, linear HDR, A = coverage
+    std::vector<float> z;       // view depth, +inf on background
+    std::vector<float> normal;  // 3 per pixel when requested, else empty
+    std::vector<float> albedo;  // 3 per pixel when requested, else empty
+
+    /// Sizes the targets; contents are undefined until shaded (shadeRect writes them all).
+    void resize(int w, int h, bool withNormal, bool withAlbedo);
+};
+
+}  // namespace tessera

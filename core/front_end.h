@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// front_end.h — the geometry front end: stages 2 (assemble, cull, clip), 3 (setup) and 4
+// (bin) fused per chunk of triangles, on the thread pool. In: FrameGeometry (stage 1).
+// Out: SetupTriangle[] in submission order and the BinGrid over them. Main thread drives it.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/binner.h"
+#include "core/triangle_setup.h"
+#include "core/vertex_stage.h"
+#include "scene/scene.h"
+
+namespace tessera {
+
+/// Counters of one front-end run.
+struct FrontEndStats {
+    uint64_t trianglesIn = 0;      // assembled from the index lists
+    uint64_t culledBackFace = 0;   // single-sided back faces
+    uint64_t clipped = 0;          // triangles that needed the clipper
+    uint64_t setupTriangles = 0;   // records handed to raster (clipped pieces count apart)
+    uint64_t binEntries = 0;       // (bin, triangle) pairs
+};
+
+/// What the front end keeps between frames: the set-up triangles, one array per chunk (the
+/// bins point into them, so they are never copied), and the per-chunk bin lists.
+struct FrontEndScratch {
+    std::vector<std::vector<SetupTriangle>> setup;  // per chunk
+    std::vector<ThreadBinLists> bins;               // per chunk
+};
+
+/// Runs stages 2-4 into `grid`, whose entries point into `scratch.setup` until the next
+/// call. Buffers are reused between frames to avoid reallocation and page faults.
+void runFrontEnd(const scene::Scene& scene, const FrameGeometry& geometry, int binSize,
+                 FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats);
+
+}  // namespace tessera

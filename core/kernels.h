@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// kernels.h — the dispatch table of per-ISA kernels (style.md section 6): one table per
+// compiled ISA (scalar, sse41, avx2, avx512), picked once per Renderer by selectKernels().
+// ISA-neutral signatures; plain data in, plain data out.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "core/setup_triangle.h"
+#include "core/shade_data.h"
+#include "simd/isa.h"
+
+namespace tessera {
+
+/// One bin's raster job. The kernel rasterizes into `scratch` (tile-major: the bin's tiles
+/// row by row, 64 pixels each, row-major inside a tile, so every SIMD row group is one
+/// contiguous load), then copies the bin out to the row-major visibility buffer.
+struct RasterBinJob {
+    RectPx binRect;                 // pixels of this bin, clipped to the image
+    const SetupTriangle* const* triangles;  // submission order
+    uint32_t triangleCount;
+    float* depthKey;                // visibility buffer, row-major, `stride` pixels a row
+    uint32_t* instId;
+    uint32_t* primId;
+    int stride;
+    float* scratchDepth;            // at least binTiles * 64 entries each, per thread
+    uint32_t* scratchInst;
+    uint32_t* scratchPrim;
+};
+using RasterBinFn = void (*)(const RasterBinJob& job);
+
+using ShadeBinFn = void (*)(const ShadeBinJob& job);
+
+struct KernelTable {
+    Isa isa;
+    RasterBinFn rasterBin;   // raster_isa.cpp
+    ShadeBinFn shadeBin;     // shade_isa.cpp
+};
+
+// The per-ISA entry points; each ISA's table lives in its raster_isa.cpp.
+namespace scalar { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); }
+namespace sse41 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); }
+namespace avx2 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); }
+namespace avx512 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); }
+
+/// The table for `wanted` (else TESSERA_ISA from the environment, else the best the CPU
+/// supports), never above what the CPU supports or what was compiled. Throws
+/// std::invalid_argument for an unknown TESSERA_ISA value.
+const KernelTable& selectKernels(std::optional<Isa> wanted = std::nullopt);
+
+}  // namespace tessera

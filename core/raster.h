@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// raster.h — stage 5 of 6. Rasterizes one bin: a coarse pass classifies each 8x8 tile a
+// triangle's box touches (trivial reject / accept / partial, from the edge values at the
+// tile's corner pixel centres), then the tile's 64 coverage bits, the depth test and the
+// visibility-buffer write. In: BinGrid (stage 4), SetupTriangle[] (stage 3).
+// Out: VisibilityBuffer pixels of that bin. One worker thread per bin.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/binner.h"
+#include "core/frame_targets.h"
+#include "core/kernels.h"
+#include "core/triangle_setup.h"
+
+namespace tessera {
+
+/// Coarse classification of a tile against one triangle.
+enum class TileClass : uint8_t { Reject, Accept, Partial };
+
+/// The plain 64-bit per-pixel reference of the kernels' coarse and fine tests (tests use
+/// it as an independent answer; the kernels in raster_isa.cpp must agree bit for bit).
+/// Classifies the pixel-centre rectangle `tile` (inclusive min, exclusive max).
+TileClass classifyTile(const SetupTriangle& tri, const RectPx& tile);
+
+/// Coverage of the pixels of `tile` (at most 8x8; bit (y - tile.y0) * 8 + (x - tile.x0)),
+/// exact by the fixed-point edge functions.
+uint64_t tileCoverage(const SetupTriangle& tri, const RectPx& tile);
+
+/// Per-thread scratch of the raster kernels: one bin, tile-major.
+struct RasterScratch {
+    std::vector<float> depth;
+    std::vector<uint32_t> inst, prim;
+    void reserveFor(int binSize);
+};
+
+/// Rasterizes every triangle of bin `bin` into `vb` with the kernel table's ISA, in list
+/// order: a fragment replaces the stored one only when strictly nearer, so on equal depth
+/// the earlier triangle keeps the pixel. Called per worker thread on its own bin, with
+/// that thread's scratch.
+void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, VisibilityBuffer& vb,
+               RasterScratch& scratch);
+
+}  // namespace tessera

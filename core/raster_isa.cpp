@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// raster_isa.cpp — stage 5 kernel, compiled once per ISA (TESSERA_ISA_NS = scalar, sse41,
+// avx2, avx512). Per bin: coarse tile classification from the edge values at tile corners
+// (scalar, 64-bit), 8x8 tile coverage (SIMD, 32-bit, when the triangle's edge steps fit;
+// else the exact 64-bit scalar loop), the depth test and the write of depth + ids, kLanes
+// pixels at a time, into a tile-major scratch that is copied out to the row-major
+// visibility buffer at the end. Integer coverage and a fixed order of float operations make
+// every ISA's buffer bit-identical to the scalar build's. One worker thread per bin.
+#include <cstdint>
+#include <cstring>
+
+#include "core/kernels.h"
+#include "simd/simd.h"
+
+namespace tessera::TESSERA_ISA_NS {
+namespace {
+
+constexpr int kTilePixels = kTileSize * kTileSize;
+constexpr int kGroups = kTilePixels / kLanes;  // row groups per tile: 16, 8 or 4
+static_assert(kTilePixels % kLanes == 0, "a tile must be a whole number of row groups");
+
+// Lane offsets of row group g: pixel p = g * kLanes + lane sits at (p % 8, p / 8).
+struct GroupOffsets {
+    vintx dx[kGroups], dy[kGroups];
+    vfloatx fdx[kGroups], fdy[kGroups];
+};
+
+TESSERA_FORCEINLINE GroupOffsets makeOffsets() {
+    GroupOffsets o;
+    for (int g = 0; g < kGroups; ++g) {
+        const vintx p = vintx(step) + vintx(g * kLanes);
+        o.dx[g] = p & vintx(kTileSize - 1);
+        o.dy[g] = p >> 3;
+        o.fdx[g] = toFloat(o.dx[g]);
+        o.fdy[g] = toFloat(o.dy[g]);
+    }
+    return o;
+}
+
+// Bits of the pixels of `r` (inclusive min, exclusive max) within the tile at (tx, ty).
+TESSERA_FORCEINLINE uint64_t rectMask(const RectPx& r, int tx, int ty) {
+    const int w = r.x1 - r.x0, h = r.y1 - r.y0;
+    const uint64_t row = (w >= 8 ? 0xFFull : ((1ull << w) - 1)) << (r.x0 - tx);
+    uint64_t m = 0;
+    for (int y = 0; y < h; ++y) m |= row << ((r.y0 - ty + y) * kTileSize);
+    return m;
+}
+
+enum class TileClass { Reject, Accept, Partial };
+
+// A linear function's extremes over a rectangle of pixel centres sit at its corners.
+TESSERA_FORCEINLINE TileClass classify(const SetupTriangle& t, const RectPx& r) {
+    const int64_t x0 = pixelCentreFx(r.x0), x1 = pixelCentreFx(r.x1 - 1);
+    const int64_t y0 = pixelCentreFx(r.y0), y1 = pixelCentreFx(r.y1 - 1);
+    bool accept = true;
+    for (const EdgeEquation& e : t.edge) {
+        if (e.at(e.a >= 0 ? x1 : x0, e.b >= 0 ? y1 : y0) < 0) return TileClass::Reject;
+        accept = accept && e.at(e.a >= 0 ? x0 : x1, e.b >= 0 ? y0 : y1) >= 0;
+    }
+    return accept ? TileClass::Accept : TileClass::Partial;
+}
+
+// Exact 64-bit coverage of the 8x8 tile at (tx, ty): the fallback for long edges.
+uint64_t coverageScalar64(const SetupTriangle& t, int tx, int ty) {
+    uint64_t mask = 0;
+    for (int y = 0; y < kTileSize; ++y)
+        for (int x = 0; x < kTileSize; ++x) {
+            const int64_t px = pixelCentreFx(tx + x), py = pixelCentreFx(ty + y);
+            if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) >= 0)
+                mask |= 1ull << (y * kTileSize + x);
+        }
+    return mask;
+}
+
+// Edge values over the tile in 32-bit lanes: e = e(tile origin) + a' dx + b' dy with
+// a' = 256 a, b' = 256 b. Exact when |e(origin)| + 7 (|a'| + |b'|) < 2^31 for all edges.
+TESSERA_FORCEINLINE bool coverageSimd(const SetupTriangle& t, int tx, int ty, const GroupOffsets& o,
+                                      uint64_t& mask) {
+    int32_t e0[3], sa[3], sb[3];
+    const int64_t px = pixelCentreFx(tx), py = pixelCentreFx(ty);
+    for (int k = 0; k < 3; ++k) {
+        const int64_t e = t.edge[k].at(px, py);
+        const int64_t a = t.edge[k].a * kSubpixelScale, b = t.edge[k].b * kSubpixelScale;
+        const int64_t reach = (e < 0 ? -e : e) + 7 * ((a < 0 ? -a : a) + (b < 0 ? -b : b));
+        if (reach >= (int64_t(1) << 31)) return false;
+        e0[k] = int32_t(e);
+        sa[k] = int32_t(a);
+        sb[k] = int32_t(b);
+    }
+    mask = 0;
+    for (int g = 0; g < kGroups; ++g) {
+        const vintx v0 = vintx(e0[0]) + vintx(sa[0]) * o.dx[g] + vintx(sb[0]) * o.dy[g];
+        const vintx v1 = vintx(e0[1]) + vintx(sa[1]) * o.dx[g] + vintx(sb[1]) * o.dy[g];
+        const vintx v2 = vintx(e0[2]) + vintx(sa[2]) * o.dx[g] + vintx(sb[2]) * o.dy[g];
+        // Inside means no edge value is negative: OR keeps any sign bit.
+        const vmaskx inside = (v0 | v1 | v2) >= vintx(zero);
+        mask |= uint64_t(movemask(inside)) << (g * kLanes);
+    }
+    return true;
+}
+
+void rasterBin(const RasterBinJob& job) {
+    const RectPx& bin = job.binRect;
+    const int tilesX = (bin.x1 - bin.x0 + kTileSize - 1) / kTileSize;
+    const int tilesY = (bin.y1 - bin.y0 + kTileSize - 1) / kTileSize;
+    const int scratchPixels = tilesX * tilesY * kTilePixels;
+    // Clear: background everywhere (kBackgroundDepthKey, kNoId).
+    for (int i = 0; i < scratchPixels; i += kLanes) {
+        storeu(job.scratchDepth + i, vfloatx(-__builtin_inff()));
+        storeu(reinterpret_cast<int32_t*>(job.scratchInst) + i, vintx(-1));
+        storeu(reinterpret_cast<int32_t*>(job.scratchPrim) + i, vintx(-1));
+    }
+    const GroupOffsets o = makeOffsets();
+
+    for (uint32_t n = 0; n < job.triangleCount; ++n) {
+        const SetupTriangle& t = *job.triangles[n];
+        // The part of the bin the triangle's box covers, tile by tile.
+        const RectPx area{t.bbox.x0 > bin.x0 ? t.bbox.x0 : bin.x0, t.bbox.y0 > bin.y0 ? t.bbox.y0 : bin.y0,
+                          t.bbox.x1 < bin.x1 ? t.bbox.x1 : bin.x1, t.bbox.y1 < bin.y1 ? t.bbox.y1 : bin.y1};
+        if (area.empty()) continue;
+        const int itx0 = (area.x0 - bin.x0) / kTileSize, itx1 = (area.x1 - 1 - bin.x0) / kTileSize;
+        const int ity0 = (area.y0 - bin.y0) / kTileSize, ity1 = (area.y1 - 1 - bin.y0) / kTileSize;
+        const vfloatx dDx(t.depthDx), dDy(t.depthDy);
+        const vfloatx keyMin(t.depth.keyMin), keyMax(t.depth.keyMax);
+        const vintx inst(int32_t(t.instId)), prim(int32_t(t.primId));
+        for (int ity = ity0; ity <= ity1; ++ity) {
+            for (int itx = itx0; itx <= itx1; ++itx) {
+                const int tx = bin.x0 + itx * kTileSize, ty = bin.y0 + ity * kTileSize;
+                const RectPx r{area.x0 > tx ? area.x0 : tx, area.y0 > ty ? area.y0 : ty,
+                               area.x1 < tx + kTileSize ? area.x1 : tx + kTileSize,
+                               area.y1 < ty + kTileSize ? area.y1 : ty + kTileSize};
+                const TileClass cls = classify(t, r);
+                if (cls == TileClass::Reject) continue;
+                uint64_t mask = rectMask(r, tx, ty);
+                if (cls == TileClass::Partial) {
+                    uint64_t cover;
+                    if (!coverageSimd(t, tx, ty, o, cover)) cover = coverageScalar64(t, tx, ty);
+                    mask &= cover;
+                }
+                if (!mask) continue;
+
+                // Depth test and write, one row group at a time (see depthKeyAt).
+                const int tileBase = (ity * tilesX + itx) * kTilePixels;
+                const vfloatx base(float(t.depth.at(tx + 0.5, ty + 0.5)));
+                for (int g = 0; g < kGroups; ++g) {
+                    const uint32_t bits = uint32_t(mask >> (g * kLanes)) & uint32_t((1ull << kLanes) - 1);
+                    if (!bits) continue;
+                    vfloatx key = base + dDx * o.fdx[g] + dDy * o.fdy[g];
+                    key = select(key < keyMin, keyMin, key);
+                    key = select(key > keyMax, keyMax, key);
+                    float* depth = job.scratchDepth + tileBase + g * kLanes;
+                    const vmaskx pass = vmaskx::fromBits(bits) & (key > vfloatx::loadu(depth));
+                    store(pass, depth, key);
+                    store(pass, reinterpret_cast<int32_t*>(job.scratchInst) + tileBase + g * kLanes, inst);
+                    store(pass, reinterpret_cast<int32_t*>(job.scratchPrim) + tileBase + g * kLanes, prim);
+                }
+            }
+        }
+    }
+
+    // Copy out: each tile row is 8 contiguous pixels of one image row.
+    for (int ity = 0; ity < tilesY; ++ity)
+        for (int itx = 0; itx < tilesX; ++itx) {
+            const int tx = bin.x0 + itx * kTileSize, ty = bin.y0 + ity * kTileSize;
+            const int w = bin.x1 - tx < kTileSize ? bin.x1 - tx : kTileSize;
+            const int h = bin.y1 - ty < kTileSize ? bin.y1 - ty : kTileSize;
+            const int tileBase = (ity * tilesX + itx) * kTilePixels;
+            for (int y = 0; y < h; ++y) {
+                const size_t dst = size_t(ty + y) * size_t(job.stride) + size_t(tx);
+                const int src = tileBase + y * kTileSize;
+                std::memcpy(job.depthKey + dst, job.scratchDepth + src, size_t(w) * sizeof(float));
+                std::memcpy(job.instId + dst, job.scratchInst + src, size_t(w) * sizeof(uint32_t));
+                std::memcpy(job.primId + dst, job.scratchPrim + src, size_t(w) * sizeof(uint32_t));
+            }
+        }
+}
+
+}  // namespace
+
+const KernelTable& kernelTable() {
+    static constexpr KernelTable kTable{kThisIsa, &rasterBin, &shadeBin};
+    return kTable;
+}
+
+}  // namespace tessera::TESSERA_ISA_NS

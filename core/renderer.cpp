@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// renderer.cpp — the frame loop (renderer.h): transform, front end, then raster + shade
+// per bin while the bin is hot in cache. Bins are independent, so any schedule of them
+// gives the same image.
+#include "core/renderer.h"
+
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include "core/raster.h"
+#include "core/shade.h"
+#include "core/shade_data_build.h"
+
+namespace tessera {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::unique_ptr<tbb::global_control> threadCap(int threads) {
+    if (threads <= 0) return nullptr;
+    return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                 size_t(threads));
+}
+
+void checkSize(int width, int height) {
+    if (width <= 0 || height <= 0 || width > kMaxImageSize || height > kMaxImageSize)
+        throw std::invalid_argument("image size " + std::to_string(width) + "x" +
+                                    std::to_string(height) + " is outside 1.." +
+                                    std::to_string(kMaxImageSize) + " per side");
+}
+
+}  // namespace
+
+Renderer::Renderer(const scene::Scene& scene, const RenderOptions& options)
+    : scene_(scene), options_(options), kernels_(&selectKernels(options.isa)) {
+    if (options_.binSize <= 0 || options_.binSize % kTileSize != 0)
+        throw std::invalid_argument("bin size must be a positive multiple of " +
+                                    std::to_string(kTileSize));
+}
+
+void Renderer::render(const CameraSetup& camera, VisibilityBuffer& vb, FrameTargets& targets,
+                      FrameStats* stats) {
+    runStages(camera, vb, &targets, stats);
+}
+
+void Renderer::rasterize(const CameraSetup& camera, VisibilityBuffer& vb, FrameStats* stats) {
+    runStages(camera, vb, nullptr, stats);
+}
+
+void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameTargets* targets,
+                         FrameStats* stats) {
+    checkSize(camera.width, camera.height);
+    const auto cap = threadCap(options_.threads);
+    const auto t0 = std::chrono::steady_clock::now();
+    FrameStats local;
+
+    transformVertices(scene_, camera, geometry_);
+    if (targets) buildShadeData(scene_, geometry_, shadeData_);
+    local.transformMs = msSince(t0);
+
+    const auto t1 = std::chrono::steady_clock::now();
+    runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd);
+    local.frontEndMs = msSince(t1);
+
+    const auto t2 = std::chrono::steady_clock::now();
+    vb.resize(camera.width, camera.height);
+    if (targets) targets->resize(camera.width, camera.height, options_.normalLayer, options_.albedoLayer);
+    tbb::parallel_for(size_t(0), grid_.binCount(), [&](size_t bin) {
+        // Raster (the kernel clears the bin itself), then shade the bin while it is hot.
+        rasterBin(*kernels_, grid_, bin, vb, scratch_.local());
+        if (targets)
+            shadeRectKernel(*kernels_, shadeData_.frame, vb,
+                            grid_.binRect(int(bin % size_t(grid_.binsX)), int(bin / size_t(grid_.binsX))),
+                            *targets);
+    });
+    local.rasterShadeMs = msSince(t2);
+    local.totalMs = msSince(t0);
+    if (stats) *stats = local;
+}
+
+void shadeFrame(const scene::Scene& scene, const FrameGeometry& geometry,
+                const VisibilityBuffer& vb, FrameTargets& targets, int binSize,
+                std::optional<Isa> isa) {
+    const KernelTable& kernels = selectKernels(isa);
+    ShadeData data;
+    buildShadeData(scene, geometry, data);
+    BinGrid grid;
+    grid.reset(vb.width, vb.height, binSize);
+    tbb::parallel_for(size_t(0), grid.binCount(), [&](size_t bin) {
+        shadeRectKernel(kernels, data.frame, vb,
+                        grid.binRect(int(bin % size_t(grid.binsX)), int(bin / size_t(grid.binsX))), targets);
+    });
+}
+
+}  // namespace tessera

@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// renderer.h — the public facade of core/: runs stage 1 (transform), the front end
+// (stages 2-4), then raster and shade per bin (stages 5-6) on the thread pool.
+// Main thread calls render(); the stages fan out to oneTBB.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/frame_targets.h"
+#include "core/front_end.h"
+#include "core/kernels.h"
+#include "core/raster.h"
+#include "core/shade_data_build.h"
+#include "core/vertex_stage.h"
+#include "scene/scene.h"
+
+#include <tbb/enumerable_thread_specific.h>
+
+namespace tessera {
+
+struct RenderOptions {
+    int threads = 0;                 // 0 = all cores
+    int binSize = kDefaultBinSize;   // pixels, a multiple of kTileSize
+    bool normalLayer = false;        // write N.X/N.Y/N.Z
+    bool albedoLayer = false;        // write albedo.R/G/B
+    std::optional<Isa> isa;          // force a kernel ISA (else TESSERA_ISA, else the best)
+};
+
+/// Wall-clock milliseconds per stage of the last frame, and counters.
+struct FrameStats {
+    double transformMs = 0, frontEndMs = 0, rasterShadeMs = 0, totalMs = 0;
+    FrontEndStats frontEnd;
+};
+
+/// Renders frames of one scene. Keeps its scratch (setup records, bins) between frames.
+class Renderer {
+public:
+    Renderer(const scene::Scene& scene, const RenderOptions& options);
+
+    /// Renders one frame into `vb` and `targets` (resized as needed). Main thread.
+    void render(const CameraSetup& camera, VisibilityBuffer& vb, FrameTargets& targets,
+                FrameStats* stats = nullptr);
+
+    /// Stages 1-5 only: the visibility buffer without shading (tests, validation).
+    void rasterize(const CameraSetup& camera, VisibilityBuffer& vb, FrameStats* stats = nullptr);
+
+    /// The geometry of the last frame (for shading a ray-cast buffer the same way).
+    const FrameGeometry& geometry() const { return geometry_; }
+
+    /// The ISA of the kernels this renderer runs.
+    Isa isa() const { return kernels_->isa; }
+
+private:
+    void runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameTargets* targets,
+                   FrameStats* stats);
+
+    const scene::Scene& scene_;
+    RenderOptions options_;
+    FrameGeometry geometry_;
+    FrontEndScratch frontEnd_;
+    BinGrid grid_;
+    const KernelTable* kernels_;
+    ShadeData shadeData_;
+    tbb::enumerable_thread_specific<RasterScratch> scratch_;
+};
+
+/// Shades a whole visibility buffer (e.g. one filled by the ray caster), bin by bin on the
+/// pool, with the same shading kernel raster uses (pass the same ISA as the Renderer's, or
+/// leave both to the default). `targets` must be sized to the buffer.
+void shadeFrame(const scene::Scene& scene, const FrameGeometry& geometry,
+                const VisibilityBuffer& vb, FrameTargets& targets, int binSize = kDefaultBinSize,
+                std::optional<Isa> isa = std::nullopt);
+
+}  // namespace tessera

@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// setup_triangle.h — the hand-off record of stage 3 (triangle setup) to stages 4-5 (bin,
+// raster): fixed-point edge equations, bounding box, depth plane, ids. Plain data with no
+// GLM and no std templates, so the per-ISA raster kernels (raster_isa.cpp) can include it.
+#pragma once
+
+#include <cstdint>
+
+#include "core/types.h"
+
+namespace tessera {
+
+/// Edge function E(x, y) = a*x + b*y + c over subpixel coordinates, >= 0 inside. `c` has
+/// the top-left rule folded in (minus 1 on edges that are neither top nor left), so that
+/// ">= 0" means "strictly inside, or on a top or left edge" (conventions.md).
+struct EdgeEquation {
+    int64_t a = 0, b = 0, c = 0;
+    int64_t at(int64_t xFx, int64_t yFx) const { return a * xFx + b * yFx + c; }
+};
+
+/// The depth key (frame_targets.h) as a plane over window coordinates, from the UNSNAPPED
+/// original triangle: key * w is affine in object space, so key is linear in screen space
+/// with coefficients solving [x_i y_i w_i] (a, b, c) = key_i * w_i over the clip-space
+/// vertices (homogeneous rasterization, Olano & Greer 1997). Exact up to the float
+/// vertices; needs no clipping and no snapped positions, so snapping moves no depth.
+/// `keyMin`/`keyMax` bound it over the visible part: covered centres a snapping step
+/// outside the true triangle, or slivers with steep planes, never extrapolate past them.
+struct DepthPlane {
+    double k0 = 0, kx = 0, ky = 0;  // key(x, y) = k0 + kx * x + ky * y, window pixels
+    float keyMin = 0, keyMax = 0;
+    double at(double xPx, double yPx) const { return k0 + kx * xPx + ky * yPx; }
+};
+
+/// A triangle ready for raster. The depth key at pixel (x, y) of a tile whose first pixel
+/// is (tx, ty): base = float(plane.at(tx + 0.5, ty + 0.5)) in double once per tile, then
+/// clamp(base + depthDx * (x - tx) + depthDy * (y - ty), keyMin, keyMax) in float.
+struct SetupTriangle {
+    EdgeEquation edge[3];   // subpixel units, top-left rule applied
+    RectPx bbox;            // pixels whose centre may be covered, clipped to the viewport
+    DepthPlane depth;       // depth key plane and its bounds
+    float depthDx, depthDy; // float(depth.kx), float(depth.ky): key step per pixel
+    uint32_t instId;
+    uint32_t primId;        // index in the source primitive (survives clipping)
+};
+
+/// Depth key of pixel (x, y) within the tile starting at (tx, ty): the one formula raster
+/// uses (and tests re-evaluate).
+inline float depthKeyAt(const SetupTriangle& t, int tx, int ty, int x, int y) {
+    const float base = float(t.depth.at(tx + 0.5, ty + 0.5));
+    float key = base + t.depthDx * float(x - tx) + t.depthDy * float(y - ty);
+    key = key < t.depth.keyMin ? t.depth.keyMin : key;
+    return key > t.depth.keyMax ? t.depth.keyMax : key;
+}
+
+/// The centre of pixel index `p` in subpixel units.
+inline int64_t pixelCentreFx(int32_t p) {
+    return int64_t(p) * kSubpixelScale + kSubpixelScale / 2;
+}
+
+}  // namespace tessera

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// shade.h — stage 6 of 6. Deferred Blinn-Phong from the visibility buffer: for each
+// covered pixel, the shared perspective-correct barycentrics (barycentrics.h) from the
+// ids and the pixel centre, the attributes the material uses, the material mapping and
+// every light. In: VisibilityBuffer (from raster or the Embree reference), FrameGeometry.
+// Out: FrameTargets. Raster calls it per bin right after rasterizing that bin.
+#pragma once
+
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+#include "core/frame_targets.h"
+#include "core/kernels.h"
+#include "core/vertex_stage.h"
+#include "scene/scene.h"
+
+namespace tessera {
+
+/// One shaded pixel: colour and the optional layers.
+struct ShadedSample {
+    glm::vec3 rgb{0.0f};
+    glm::vec3 normal{0.0f};  // world-space unit shading normal (after the back-face flip)
+    glm::vec3 albedo{0.0f};  // r_diffuse
+};
+
+/// Shades the surface of triangle `primId` of instance `instId` seen through the centre of
+/// pixel (x, y). The same function serves every backend. Any thread.
+ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& geometry,
+                         uint32_t instId, uint32_t primId, int x, int y);
+
+/// View depth Z from a visibility-buffer depth key (+inf for background).
+float depthFromKey(float depthKey, bool perspective);
+/// Depth key from a view depth Z (what a ray caster stores).
+float keyFromDepth(float z, bool perspective);
+
+/// Shades the pixels of `rect` from `vb` into `targets` with the kernel table's shading
+/// kernel (shade_isa.cpp) over the frame's flat shading data. Called per worker thread on
+/// its own bin (or any disjoint rectangles).
+void shadeRectKernel(const KernelTable& kernels, const ShadeFrame& frame, const VisibilityBuffer& vb,
+                     const RectPx& rect, FrameTargets& targets);
+
+/// The scalar reference of the same pass, pixel by pixel through shadeSample (double
+/// barycentrics): the oracle that tests compare the kernels with.
+void shadeRect(const scene::Scene& scene, const FrameGeometry& geometry,
+               const VisibilityBuffer& vb, const RectPx& rect, FrameTargets& targets);
+
+}  // namespace tessera

@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// shade_data.h — the flat, SIMD-friendly form of a frame's shading inputs, built once per
+// frame from FrameGeometry (stage 1) for the per-ISA shading kernel (shade_isa.cpp, stage
+// 6): vertex streams as separate float arrays indexed by a global vertex number, so that
+// any lane can gather any triangle of any draw; materials pre-mapped to Blinn-Phong terms;
+// lights as plain records. Plain data: no GLM, no std templates in the POD part.
+#pragma once
+
+#include <cstdint>
+
+namespace tessera {
+
+/// Per draw: where its vertices, indices and triangles start in the flat arrays, and what
+/// its material needs.
+struct ShadeDraw {
+    uint32_t vertexBase;    // first vertex in the flat vertex arrays
+    uint32_t indexBase;     // first index in `indices`
+    uint32_t triangleBase;  // first triangle in `facing`
+    uint32_t material;      // index into ShadeFrame::materials
+    uint32_t flags;         // ShadeDrawFlags
+};
+enum ShadeDrawFlags : uint32_t {
+    kDrawMirrored = 1,      // det(world) < 0: the face normal points the other way
+    kDrawHasNormals = 2,
+    kDrawHasColors = 4,
+    kDrawScalarPath = 8,    // textured material: shaded by the scalar reference, per lane
+    kDrawDoubleSided = 16,
+};
+
+/// The contract's material mapping with base colour factored out, so that COLOR_0 (c)
+/// applies per pixel: r_diffuse = diffuse * c, r_ambient = ambient * c,
+/// r_specular = specular0 + specular1 * c (= mix(0.04, base * c, metallic)).
+struct ShadeMaterial {
+    float diffuse[3];
+    float ambient[3];
+    float specular0, specular1[3];
+    float exponent;
+    float emitted[3];
+};
+
+struct ShadeLight {
+    uint32_t type;          // scene::LightType
+    float radiance[3];
+    float positionRel[3];   // minus the eye
+    float direction[3];     // unit, the way the light travels
+    float range;            // 0 = no window
+    float cosOuter, cosInner;
+};
+
+/// Writes one pixel with the scalar reference (shade.cpp), for lanes on the scalar path.
+using ShadeScalarFn = void (*)(const void* context, uint32_t instId, uint32_t primId, int x,
+                               int y, float rgb[3], float normal[3], float albedo[3]);
+
+/// Everything the kernel reads. Pointers into ShadeData's vectors (shade_data_build.h).
+struct ShadeFrame {
+    const float *clipX, *clipY, *clipW;              // per global vertex
+    const float *eyeX, *eyeY, *eyeZ;                 // per global vertex, world minus eye
+    const float *normalX, *normalY, *normalZ;        // unit, 0 = unusable
+    const float *colorR, *colorG, *colorB;           // COLOR_0 (1 where absent)
+    const uint32_t* indices;                         // global vertex numbers, 3 per triangle
+    const int32_t* facing;                           // per global triangle, a Facing
+    const ShadeDraw* draws;
+    const uint32_t* drawOfInstance;                  // instId -> draw, 0xFFFFFFFF = none
+    uint32_t instanceCount;
+    const ShadeMaterial* materials;
+    const ShadeLight* lights;
+    uint32_t lightCount;
+    int width, height;
+    bool perspective;
+    float forward[3];                                // camera forward, world
+    ShadeScalarFn scalarShade;
+    const void* scalarContext;
+};
+
+/// One bin's shading job: VB in, frame targets out, both row-major.
+struct ShadeBinJob {
+    const ShadeFrame* frame;
+    int x0, y0, x1, y1;                // pixel rectangle
+    const float* depthKey;
+    const uint32_t* instId;
+    const uint32_t* primId;
+    float* rgba;                       // 4 per pixel
+    float* z;
+    float* normal;                     // 3 per pixel, or null
+    float* albedo;                     // 3 per pixel, or null
+};
+
+}  // namespace tessera

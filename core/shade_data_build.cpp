@@ -1,0 +1,150 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// shade_data_build.cpp — flattens one frame's shading inputs (shade_data_build.h).
+#include "core/shade_data_build.h"
+
+#include <tbb/parallel_for.h>
+
+#include "core/shade.h"
+#include "scene/material.h"
+
+namespace tessera {
+
+namespace {
+
+void scalarShade(const void* context, uint32_t instId, uint32_t primId, int x, int y, float rgb[3],
+                 float normal[3], float albedo[3]) {
+    const auto* c = static_cast<const ShadeData::ScalarContext*>(context);
+    const ShadedSample s = shadeSample(*c->scene, *c->geometry, instId, primId, x, y);
+    for (int k = 0; k < 3; ++k) {
+        rgb[k] = s.rgb[k];
+        normal[k] = s.normal[k];
+        albedo[k] = s.albedo[k];
+    }
+}
+
+bool textured(const scene::Material& m) {
+    return m.baseColorTexture.present() || m.metallicRoughnessTexture.present() || m.emissiveTexture.present();
+}
+
+// The contract's mapping with the base colour factored out (shade_data.h).
+ShadeMaterial flatMaterial(const scene::Material& m) {
+    const float metallic = std::clamp(m.metallicFactor, 0.0f, 1.0f);
+    const float roughness = std::clamp(m.roughnessFactor, 0.0f, 1.0f);
+    ShadeMaterial f{};
+    for (int k = 0; k < 3; ++k) {
+        const float base = m.baseColorFactor[k];
+        f.diffuse[k] = base * (1.0f - metallic);
+        f.ambient[k] = base;
+        f.specular1[k] = metallic * base;
+        f.emitted[k] = m.emissiveFactor[k] * m.emissiveStrength;
+    }
+    f.specular0 = 0.04f * (1.0f - metallic);
+    f.exponent = scene::specularExponent(roughness);
+    return f;
+}
+
+}  // namespace
+
+void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data) {
+    const size_t drawCount = scene.draws.size();
+    data.draws.resize(drawCount);
+    data.materials.clear();
+    data.materials.reserve(scene.materials.size() + 1);
+    for (const scene::Material& m : scene.materials) data.materials.push_back(flatMaterial(m));
+    data.materials.push_back(flatMaterial(scene::Material{}));  // glTF's default material
+    const uint32_t defaultMaterial = uint32_t(scene.materials.size());
+
+    size_t vertices = 0, indices = 0, triangles = 0;
+    for (size_t d = 0; d < drawCount; ++d) {
+        const scene::Draw& draw = scene.draws[d];
+        const scene::Primitive& prim = scene.primitives[draw.primitive];
+        const scene::Material& mat = scene.materialOf(draw);
+        ShadeDraw& sd = data.draws[d];
+        sd.vertexBase = uint32_t(vertices);
+        sd.indexBase = uint32_t(indices);
+        sd.triangleBase = uint32_t(triangles);
+        sd.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial;
+        sd.flags = (draw.mirrored ? kDrawMirrored : 0u) | (prim.normals.empty() ? 0u : kDrawHasNormals) |
+                   (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? kDrawScalarPath : 0u) |
+                   (mat.doubleSided ? kDrawDoubleSided : 0u);
+        vertices += prim.positions.size();
+        indices += prim.indices.size();
+        triangles += prim.triangleCount();
+    }
+    for (auto* v : {&data.clipX, &data.clipY, &data.clipW, &data.eyeX, &data.eyeY, &data.eyeZ,
+                    &data.normalX, &data.normalY, &data.normalZ, &data.colorR, &data.colorG, &data.colorB})
+        v->resize(std::max<size_t>(vertices, 1));
+    data.indices.resize(indices);
+    data.facing.resize(triangles);
+
+    tbb::parallel_for(size_t(0), drawCount, [&](size_t d) {
+        const scene::Draw& draw = scene.draws[d];
+        const scene::Primitive& prim = scene.primitives[draw.primitive];
+        const ShadeDraw& sd = data.draws[d];
+        for (size_t i = 0; i < prim.positions.size(); ++i) {
+            const size_t o = sd.vertexBase + i;
+            data.clipX[o] = g.posClip[d][i].x;
+            data.clipY[o] = g.posClip[d][i].y;
+            data.clipW[o] = g.posClip[d][i].w;
+            data.eyeX[o] = g.posEye[d][i].x;
+            data.eyeY[o] = g.posEye[d][i].y;
+            data.eyeZ[o] = g.posEye[d][i].z;
+            const bool hasN = i < g.normalWorld[d].size(), hasC = i < prim.colors.size();
+            data.normalX[o] = hasN ? g.normalWorld[d][i].x : 0.0f;
+            data.normalY[o] = hasN ? g.normalWorld[d][i].y : 0.0f;
+            data.normalZ[o] = hasN ? g.normalWorld[d][i].z : 0.0f;
+            data.colorR[o] = hasC ? prim.colors[i].r : 1.0f;
+            data.colorG[o] = hasC ? prim.colors[i].g : 1.0f;
+            data.colorB[o] = hasC ? prim.colors[i].b : 1.0f;
+        }
+        std::copy(prim.indices.begin(), prim.indices.end(), data.indices.begin() + sd.indexBase);
+        for (size_t t = 0; t < g.facing[d].size(); ++t) data.facing[sd.triangleBase + t] = g.facing[d][t];
+    });
+
+    data.lights.clear();
+    for (const FrameLight& l : g.lights) {
+        ShadeLight s{};
+        s.type = uint32_t(l.type);
+        for (int k = 0; k < 3; ++k) {
+            s.radiance[k] = l.radiance[k];
+            s.positionRel[k] = l.positionRel[k];
+            s.direction[k] = l.direction[k];
+        }
+        s.range = l.range;
+        s.cosOuter = l.cosOuter;
+        s.cosInner = l.cosInner;
+        data.lights.push_back(s);
+    }
+    data.scalarContext = {&scene, &g};
+
+    ShadeFrame& f = data.frame;
+    f.clipX = data.clipX.data();
+    f.clipY = data.clipY.data();
+    f.clipW = data.clipW.data();
+    f.eyeX = data.eyeX.data();
+    f.eyeY = data.eyeY.data();
+    f.eyeZ = data.eyeZ.data();
+    f.normalX = data.normalX.data();
+    f.normalY = data.normalY.data();
+    f.normalZ = data.normalZ.data();
+    f.colorR = data.colorR.data();
+    f.colorG = data.colorG.data();
+    f.colorB = data.colorB.data();
+    f.indices = data.indices.data();
+    f.facing = data.facing.data();
+    f.draws = data.draws.data();
+    f.drawOfInstance = g.drawOfInstance.data();
+    f.instanceCount = uint32_t(g.drawOfInstance.size());
+    f.materials = data.materials.data();
+    f.lights = data.lights.data();
+    f.lightCount = uint32_t(data.lights.size());
+    f.width = g.camera.width;
+    f.height = g.camera.height;
+    f.perspective = g.camera.projection == scene::Projection::Perspective;
+    for (int k = 0; k < 3; ++k) f.forward[k] = g.forward[k];
+    f.scalarShade = &scalarShade;
+    f.scalarContext = &data.scalarContext;
+}
+
+}  // namespace tessera

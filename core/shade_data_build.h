@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// shade_data_build.h — builds the flat ShadeFrame (shade_data.h) the shading kernels read,
+// once per frame, from the scene and FrameGeometry (stage 1). Main thread drives it; the
+// per-draw copies run on the pool. Only what the frame needs is copied: colours only for
+// draws with COLOR_0, normals only for draws with normals.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/shade_data.h"
+#include "core/vertex_stage.h"
+#include "scene/scene.h"
+
+namespace tessera {
+
+/// Owns the flat arrays that ShadeFrame points into.
+struct ShadeData {
+    std::vector<float> clipX, clipY, clipW, eyeX, eyeY, eyeZ, normalX, normalY, normalZ;
+    std::vector<float> colorR, colorG, colorB;
+    std::vector<uint32_t> indices;
+    std::vector<int32_t> facing;
+    std::vector<ShadeDraw> draws;
+    std::vector<ShadeMaterial> materials;
+    std::vector<ShadeLight> lights;
+    struct ScalarContext {
+        const scene::Scene* scene;
+        const FrameGeometry* geometry;
+    } scalarContext{};
+    ShadeFrame frame{};
+};
+
+/// Fills `data` for this frame. `data.frame` points into `data` afterwards: don't copy it.
+void buildShadeData(const scene::Scene& scene, const FrameGeometry& geometry, ShadeData& data);
+
+}  // namespace tessera

@@ -1,0 +1,284 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// shade_isa.cpp — stage 6 kernel, compiled once per ISA: deferred Blinn-Phong for kLanes
+// pixels of a row at a time. Every lane gathers its own triangle, vertices and material
+// (shade_data.h), so a pixel's colour depends only on its (instId, primId, x, y) — never on
+// its neighbours — and the rasterizer and the ray caster, shading through this same kernel,
+// give bit-identical colour on every pixel where they agree. Lanes whose material is
+// textured are shaded by the scalar reference (shade.cpp) instead, decided per lane.
+// Per worker thread on its own bin, right after raster.
+#include <cmath>
+#include <cstdint>
+
+#include "core/kernels.h"
+#include "core/shade_data.h"
+#include "simd/simd.h"
+
+namespace tessera::TESSERA_ISA_NS {
+namespace {
+
+constexpr int kDrawFields = sizeof(ShadeDraw) / sizeof(uint32_t);
+constexpr int kMaterialFields = sizeof(ShadeMaterial) / sizeof(float);
+static_assert(sizeof(ShadeDraw) == kDrawFields * 4 && sizeof(ShadeMaterial) == kMaterialFields * 4);
+
+struct vec3x {
+    vfloatx x, y, z;
+};
+TESSERA_FORCEINLINE vec3x operator+(const vec3x& a, const vec3x& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+TESSERA_FORCEINLINE vec3x operator-(const vec3x& a, const vec3x& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+TESSERA_FORCEINLINE vec3x operator*(const vec3x& a, vfloatx s) { return {a.x * s, a.y * s, a.z * s}; }
+TESSERA_FORCEINLINE vec3x operator/(const vec3x& a, vfloatx s) { return {a.x / s, a.y / s, a.z / s}; }
+TESSERA_FORCEINLINE vfloatx dot(const vec3x& a, const vec3x& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+TESSERA_FORCEINLINE vec3x cross(const vec3x& a, const vec3x& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+TESSERA_FORCEINLINE vec3x select3(vmaskx m, const vec3x& a, const vec3x& b) {
+    return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
+}
+TESSERA_FORCEINLINE vec3x gather3(const float* x, const float* y, const float* z, vintx i) {
+    return {gather(x, i), gather(y, i), gather(z, i)};
+}
+TESSERA_FORCEINLINE vec3x broadcast3(const float* v) { return {vfloatx(v[0]), vfloatx(v[1]), vfloatx(v[2])}; }
+TESSERA_FORCEINLINE vfloatx clamp01(vfloatx v) {
+    v = select(v < vfloatx(0.0f), vfloatx(0.0f), v);
+    return select(v > vfloatx(1.0f), vfloatx(1.0f), v);
+}
+TESSERA_FORCEINLINE vfloatx maxZero(vfloatx v) { return select(v > vfloatx(0.0f), v, vfloatx(0.0f)); }
+
+// pow per lane through the C library: exact to libm's rounding, and lane-independent.
+TESSERA_FORCEINLINE vfloatx powLanes(vfloatx base, vfloatx exponent) {
+    alignas(64) float b[kLanes], e[kLanes];
+    storeu(b, base);
+    storeu(e, exponent);
+    for (int i = 0; i < kLanes; ++i) b[i] = powf(b[i], e[i]);
+    return vfloatx::loadu(b);
+}
+
+// Material terms per lane, gathered by material index.
+struct MaterialLanes {
+    vec3x diffuse, ambient, specular1, emitted;
+    vfloatx specular0, exponent;
+};
+TESSERA_FORCEINLINE MaterialLanes gatherMaterial(const ShadeMaterial* m, vintx index) {
+    const float* f = reinterpret_cast<const float*>(m);
+    const vintx base = index * vintx(kMaterialFields);
+    auto g = [&](int field) { return gather(f, base + vintx(field)); };
+    MaterialLanes r;
+    r.diffuse = {g(0), g(1), g(2)};
+    r.ambient = {g(3), g(4), g(5)};
+    r.specular0 = g(6);
+    r.specular1 = {g(7), g(8), g(9)};
+    r.exponent = g(10);
+    r.emitted = {g(11), g(12), g(13)};
+    return r;
+}
+
+// The contract's Blinn-Phong term of one light (blinn_phong.h, lane by lane).
+TESSERA_FORCEINLINE vec3x blinnPhong(const vec3x& n, vfloatx nLen, const vec3x& toLight, vfloatx lLen,
+                                     const vec3x& toEye, vfloatx eLen, const vec3x& radiance,
+                                     const vec3x& rDiffuse, const vec3x& rSpecular, vfloatx exponent,
+                                     vmaskx active) {
+    const vmaskx ok = active & (nLen > vfloatx(0.0f)) & (lLen > vfloatx(0.0f));
+    const vfloatx safeL = select(ok, lLen, vfloatx(1.0f)), safeN = select(ok, nLen, vfloatx(1.0f));
+    const vec3x l = toLight / safeL;
+    const vfloatx nDotL = dot(n, l);
+    const vfloatx diffuse = maxZero(nDotL / safeN);
+    const vec3x e = toEye / select(eLen > vfloatx(0.0f), eLen, vfloatx(1.0f));
+    const vec3x b = (l + e) * vfloatx(0.5f);
+    const vfloatx bLen = sqrt(dot(b, b));
+    const vmaskx specOk = ok & (nDotL > vfloatx(0.0f)) & (eLen > vfloatx(0.0f)) & (bLen > vfloatx(0.0f));
+    const vfloatx cosHalf = maxZero(dot(n, b) / (safeN * select(specOk, bLen, vfloatx(1.0f))));
+    const vfloatx spec = select(specOk, powLanes(cosHalf, exponent), vfloatx(0.0f));
+    const vfloatx d = select(ok, diffuse, vfloatx(0.0f));
+    return {radiance.x * (rDiffuse.x * d + rSpecular.x * spec), radiance.y * (rDiffuse.y * d + rSpecular.y * spec),
+            radiance.z * (rDiffuse.z * d + rSpecular.z * spec)};
+}
+
+// NaN -> 0, +-inf -> +-FLT_MAX, so no NaN or infinity reaches a colour channel.
+TESSERA_FORCEINLINE vfloatx finiteOrClamped(vfloatx v) {
+    constexpr float kMax = 3.40282347e38f;
+    v = select(v == v, v, vfloatx(0.0f));
+    v = select(v > vfloatx(kMax), vfloatx(kMax), v);
+    return select(v < vfloatx(-kMax), vfloatx(-kMax), v);
+}
+
+}  // namespace
+
+void shadeBin(const ShadeBinJob& job) {
+    const ShadeFrame& f = *job.frame;
+    const vintx laneStep(step);
+    const int32_t* drawWords = reinterpret_cast<const int32_t*>(f.draws);
+    const int32_t* idx = reinterpret_cast<const int32_t*>(f.indices);
+    const vec3x forward = broadcast3(f.forward);
+    const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
+
+    for (int y = job.y0; y < job.y1; ++y) {
+        for (int x0 = job.x0; x0 < job.x1; x0 += kLanes) {
+            const int n = job.x1 - x0 < kLanes ? job.x1 - x0 : kLanes;
+            const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
+            alignas(64) int32_t instBuf[kLanes], primBuf[kLanes];
+            for (int i = 0; i < kLanes; ++i) {
+                instBuf[i] = i < n ? int32_t(job.instId[row + size_t(i)]) : -1;
+                primBuf[i] = i < n ? int32_t(job.primId[row + size_t(i)]) : 0;
+            }
+            const vintx inst = vintx::loadu(instBuf);
+            const vmaskx covered = inst != vintx(-1);
+            alignas(64) float out[12][kLanes];
+            if (none(covered)) {
+                for (int c = 0; c < 12; ++c) storeu(out[c], vfloatx(0.0f));
+            } else {
+                const vintx safeInst = select(covered, inst, vintx(0));
+                const vintx prim = select(covered, vintx::loadu(primBuf), vintx(0));
+                // Uncovered lanes read draw 0 (covered lanes exist, so there is a draw 0).
+                const vintx draw = select(covered, gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), safeInst),
+                                          vintx(0));
+                const vintx dw = draw * vintx(kDrawFields);
+                const vintx vertexBase = gather(drawWords, dw);
+                const vintx indexBase = gather(drawWords, dw + vintx(1));
+                const vintx triBase = gather(drawWords, dw + vintx(2));
+                const vintx material = gather(drawWords, dw + vintx(3));
+                const vintx flags = gather(drawWords, dw + vintx(4));
+                const vintx tri = indexBase + prim * vintx(3);
+                const vintx v0 = vertexBase + gather(idx, tri);
+                const vintx v1 = vertexBase + gather(idx, tri + vintx(1));
+                const vintx v2 = vertexBase + gather(idx, tri + vintx(2));
+
+                // Perspective-correct barycentrics at the pixel centre from the clip-space
+                // vertices: sum b_i (x_i - ndc.x w_i) = 0 and the same for y (barycentrics.h).
+                const vfloatx px = toFloat(vintx(x0) + laneStep) + vfloatx(0.5f);
+                const vfloatx ndcX = px * vfloatx(invW) * vfloatx(2.0f) - vfloatx(1.0f);
+                const vfloatx ndcY = vfloatx(1.0f) - (vfloatx(float(y) + 0.5f) * vfloatx(invH)) * vfloatx(2.0f);
+                const vfloatx a0 = gather(f.clipX, v0) - ndcX * gather(f.clipW, v0);
+                const vfloatx a1 = gather(f.clipX, v1) - ndcX * gather(f.clipW, v1);
+                const vfloatx a2 = gather(f.clipX, v2) - ndcX * gather(f.clipW, v2);
+                const vfloatx d0 = gather(f.clipY, v0) - ndcY * gather(f.clipW, v0);
+                const vfloatx d1 = gather(f.clipY, v1) - ndcY * gather(f.clipW, v1);
+                const vfloatx d2 = gather(f.clipY, v2) - ndcY * gather(f.clipW, v2);
+                const vfloatx m00 = a1 - a0, m01 = a2 - a0, m10 = d1 - d0, m11 = d2 - d0;
+                const vfloatx det = m00 * m11 - m01 * m10;
+                const vmaskx solvable = det != vfloatx(0.0f);
+                const vfloatx safeDet = select(solvable, det, vfloatx(1.0f));
+                vfloatx b1 = select(solvable, (m01 * d0 - a0 * m11) / safeDet, vfloatx(1.0f / 3.0f));
+                vfloatx b2 = select(solvable, (a0 * m10 - m00 * d0) / safeDet, vfloatx(1.0f / 3.0f));
+                // Clamp to the triangle: on-edge centres may sit a rounding error outside.
+                b1 = maxZero(b1);
+                b2 = maxZero(b2);
+                const vfloatx sum = b1 + b2;
+                const vmaskx over = sum > vfloatx(1.0f);
+                b1 = select(over, b1 / sum, b1);
+                b2 = select(over, b2 / sum, b2);
+                const vfloatx b0 = vfloatx(1.0f) - b1 - b2;
+
+                const vec3x p0 = gather3(f.eyeX, f.eyeY, f.eyeZ, v0);
+                const vec3x p1 = gather3(f.eyeX, f.eyeY, f.eyeZ, v1);
+                const vec3x p2 = gather3(f.eyeX, f.eyeY, f.eyeZ, v2);
+                const vec3x p = p0 * b0 + p1 * b1 + p2 * b2;
+
+                // Shading normal: interpolated unit vertex normals when all three are usable,
+                // else the face normal (towards the front side); double-sided back faces flip.
+                const vmaskx hasNormals = (flags & vintx(kDrawHasNormals)) != vintx(0);
+                const vintx nv0 = select(hasNormals, v0, vintx(0)), nv1 = select(hasNormals, v1, vintx(0)),
+                            nv2 = select(hasNormals, v2, vintx(0));
+                const vec3x n0 = gather3(f.normalX, f.normalY, f.normalZ, nv0);
+                const vec3x n1 = gather3(f.normalX, f.normalY, f.normalZ, nv1);
+                const vec3x n2 = gather3(f.normalX, f.normalY, f.normalZ, nv2);
+                auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
+                vec3x nInterp = n0 * b0 + n1 * b1 + n2 * b2;
+                const vmaskx useInterp = hasNormals & usable(n0) & usable(n1) & usable(n2) & usable(nInterp);
+                vec3x face = cross(p1 - p0, p2 - p0);
+                const vmaskx mirrored = (flags & vintx(kDrawMirrored)) != vintx(0);
+                face = select3(mirrored, vec3x{-face.x, -face.y, -face.z}, face);
+                face = select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
+                vec3x nrm = select3(useInterp, nInterp, face);
+                nrm = nrm / sqrt(dot(nrm, nrm));
+                const vintx facing = gather(f.facing, triBase + prim);
+                const vmaskx back = facing == vintx(1);  // Facing::Back
+                const vmaskx flip = back & ((flags & vintx(kDrawDoubleSided)) != vintx(0));
+                nrm = select3(flip, vec3x{-nrm.x, -nrm.y, -nrm.z}, nrm);
+                const vfloatx nLen = sqrt(dot(nrm, nrm));
+
+                // Material terms, with COLOR_0 applied per pixel.
+                const MaterialLanes m = gatherMaterial(f.materials, material);
+                const vmaskx hasColors = (flags & vintx(kDrawHasColors)) != vintx(0);
+                const vintx cv0 = select(hasColors, v0, vintx(0)), cv1 = select(hasColors, v1, vintx(0)),
+                            cv2 = select(hasColors, v2, vintx(0));
+                vec3x color = gather3(f.colorR, f.colorG, f.colorB, cv0) * b0 +
+                              gather3(f.colorR, f.colorG, f.colorB, cv1) * b1 +
+                              gather3(f.colorR, f.colorG, f.colorB, cv2) * b2;
+                color = select3(hasColors, color, vec3x{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)});
+                const vec3x rDiffuse{m.diffuse.x * color.x, m.diffuse.y * color.y, m.diffuse.z * color.z};
+                const vec3x rAmbient{m.ambient.x * color.x, m.ambient.y * color.y, m.ambient.z * color.z};
+                const vec3x rSpecular{m.specular0 + m.specular1.x * color.x, m.specular0 + m.specular1.y * color.y,
+                                      m.specular0 + m.specular1.z * color.z};
+
+                const vec3x toEye = f.perspective ? vec3x{-p.x, -p.y, -p.z} : vec3x{-forward.x, -forward.y, -forward.z};
+                const vfloatx eLen = sqrt(dot(toEye, toEye));
+                vec3x rgb = rAmbient * vfloatx(0.05f) + m.emitted;
+                for (uint32_t li = 0; li < f.lightCount; ++li) {
+                    const ShadeLight& L = f.lights[li];
+                    const vec3x dir = broadcast3(L.direction);
+                    vec3x radiance = broadcast3(L.radiance);
+                    if (L.type == 0) {  // directional
+                        rgb = rgb + blinnPhong(nrm, nLen, vec3x{-dir.x, -dir.y, -dir.z}, vfloatx(1.0f), toEye, eLen,
+                                               radiance, rDiffuse, rSpecular, m.exponent, covered);
+                        continue;
+                    }
+                    const vec3x toLight = broadcast3(L.positionRel) - p;
+                    const vfloatx d = sqrt(dot(toLight, toLight));
+                    const vmaskx lit = covered & (d > vfloatx(0.0f));  // a light at the point adds nothing
+                    vfloatx d2 = d * d;
+                    d2 = select(d2 > vfloatx(1e-8f), d2, vfloatx(1e-8f));
+                    vfloatx scale = vfloatx(1.0f) / d2;
+                    if (L.range > 0.0f) {
+                        const vfloatx q = d / vfloatx(L.range);
+                        scale = scale * clamp01(vfloatx(1.0f) - q * q * q * q);
+                    }
+                    if (L.type == 2) {  // spot
+                        const vfloatx safeD = select(lit, d, vfloatx(1.0f));
+                        const vfloatx cosTheta = -dot(dir, toLight) / safeD;
+                        const float span = L.cosInner - L.cosOuter > 1e-3f ? L.cosInner - L.cosOuter : 1e-3f;
+                        const vfloatx t = clamp01((cosTheta - vfloatx(L.cosOuter)) / vfloatx(span));
+                        scale = scale * (t * t);
+                    }
+                    radiance = radiance * scale;
+                    rgb = rgb + blinnPhong(nrm, nLen, toLight, d, toEye, eLen, radiance, rDiffuse, rSpecular,
+                                           m.exponent, lit & (scale != vfloatx(0.0f)));
+                }
+                storeu(out[0], select(covered, finiteOrClamped(rgb.x), vfloatx(0.0f)));
+                storeu(out[1], select(covered, finiteOrClamped(rgb.y), vfloatx(0.0f)));
+                storeu(out[2], select(covered, finiteOrClamped(rgb.z), vfloatx(0.0f)));
+                storeu(out[3], select(covered, vfloatx(1.0f), vfloatx(0.0f)));
+                storeu(out[4], select(covered, nrm.x, vfloatx(0.0f)));
+                storeu(out[5], select(covered, nrm.y, vfloatx(0.0f)));
+                storeu(out[6], select(covered, nrm.z, vfloatx(0.0f)));
+                storeu(out[7], select(covered, rDiffuse.x, vfloatx(0.0f)));
+                storeu(out[8], select(covered, rDiffuse.y, vfloatx(0.0f)));
+                storeu(out[9], select(covered, rDiffuse.z, vfloatx(0.0f)));
+                // Lanes of textured materials: the scalar reference, per lane.
+                const uint32_t scalarLanes = movemask(covered & ((flags & vintx(kDrawScalarPath)) != vintx(0)));
+                for (int i = 0; i < kLanes; ++i)
+                    if (scalarLanes >> i & 1) {
+                        float rgbS[3], nS[3], aS[3];
+                        f.scalarShade(f.scalarContext, uint32_t(instBuf[i]), uint32_t(primBuf[i]), x0 + i, y, rgbS, nS, aS);
+                        for (int c = 0; c < 3; ++c) {
+                            out[c][i] = rgbS[c];
+                            out[4 + c][i] = nS[c];
+                            out[7 + c][i] = aS[c];
+                        }
+                    }
+            }
+            for (int i = 0; i < n; ++i) {
+                const size_t p = row + size_t(i);
+                for (int c = 0; c < 4; ++c) job.rgba[p * 4 + size_t(c)] = out[c][i];
+                const float key = job.depthKey[p];
+                job.z[p] = instBuf[i] == -1 ? __builtin_inff() : (f.perspective ? 1.0f / key : -key);
+                if (job.normal)
+                    for (int c = 0; c < 3; ++c) job.normal[p * 3 + size_t(c)] = out[4 + c][i];
+                if (job.albedo)
+                    for (int c = 0; c < 3; ++c) job.albedo[p * 3 + size_t(c)] = out[7 + c][i];
+            }
+        }
+    }
+}
+
+}  // namespace tessera::TESSERA_ISA_NS

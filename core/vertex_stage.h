@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// vertex_stage.h — stage 1 of 6. Object space -> our clip space for every vertex of every
+// draw, plus the per-draw matrices shading needs. In: scene::Scene, CameraSetup.
+// Out: FrameGeometry, read by clip/setup (stages 2-3), by shade (stage 6) and by the
+// Embree reference, so that every backend sees the same float clip-space vertices.
+#pragma once
+
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/camera.h"
+#include "core/types.h"
+#include "scene/scene.h"
+
+namespace tessera {
+
+/// Per-draw transforms, all float32 rounded from double-precision products.
+struct DrawTransforms {
+    glm::mat4 objectToClip{1.0f};      // camera projection * view * world
+    glm::mat4 objectToEyeWorld{1.0f};  // world, translated so the eye is the origin
+    glm::mat3 normalToWorld{1.0f};     // inverse transpose of world's 3x3
+    bool mirrored = false;             // det(world) < 0
+};
+
+/// A light in the eye-relative world space shading works in.
+struct FrameLight {
+    scene::LightType type = scene::LightType::Directional;
+    glm::vec3 radiance{1.0f};     // colour * intensity (l_diffuse = l_specular)
+    glm::vec3 positionRel{0.0f};  // light position minus eye
+    glm::vec3 direction{0.0f, 0.0f, -1.0f};  // unit, the way the light travels
+    float range = 0.0f;           // 0 = no window
+    float cosOuter = 0.0f, cosInner = 1.0f;
+};
+
+/// Everything per frame that depends on the camera but not on pixels.
+struct FrameGeometry {
+    CameraSetup camera;
+    CameraMatrices matrices;
+    std::vector<DrawTransforms> draws;              // parallel to Scene::draws
+    std::vector<std::vector<glm::vec4>> posClip;    // per draw, per vertex
+    // Shading inputs per vertex, computed once per frame instead of once per pixel:
+    std::vector<std::vector<glm::vec3>> posEye;     // world position minus the eye
+    std::vector<std::vector<glm::vec3>> normalWorld;  // unit world normal; (0,0,0) = unusable
+    std::vector<std::vector<uint8_t>> facing;       // per triangle, a Facing (facing.h)
+    // Per vertex, for the front end: snapped window position (valid when the outcode has
+    // no kOutUnsnappable bit) and the clip outcode (clip.h).
+    std::vector<std::vector<SubpixelXY>> snapped;
+    std::vector<std::vector<uint32_t>> outcode;
+    std::vector<uint32_t> drawOfInstance;           // instId -> index in Scene::draws, or kNoId
+    std::vector<FrameLight> lights;                 // the default light when the scene has none
+    glm::vec3 forward{0.0f, 0.0f, -1.0f};           // camera forward, world
+};
+
+/// Computes the camera matrices, per-draw transforms, lights and every clip-space vertex.
+/// clip = objectToClip * (p, 1), evaluated in float32 in a fixed order with no FMA, so
+/// that every ISA gets the same bits. Main thread; parallel over draws on the pool.
+FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera);
+/// The same into `g`, reusing its buffers from the last frame (no page faults per frame).
+void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g);
+
+/// One vertex: x, y, Z (view depth), w of our clip space (camera.h), rounded the same way
+/// everywhere.
+inline glm::vec4 transformPoint(const glm::mat4& m, const glm::vec3& p) {
+    glm::vec4 r;
+    for (int row = 0; row < 4; ++row) {
+        float acc = m[0][row] * p.x;
+        acc = acc + m[1][row] * p.y;
+        acc = acc + m[2][row] * p.z;
+        acc = acc + m[3][row];
+        r[row] = acc;
+    }
+    return r;
+}
+
+}  // namespace tessera

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// material.cpp — material mapping and bilinear texture sampling (material.h).
+#include "scene/material.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tessera::scene {
+
+float specularExponent(float roughness) {
+    const float alpha = roughness * roughness;
+    const float alpha2 = alpha * alpha;
+    if (!(alpha2 > 0.0f)) return 10000.0f;
+    return std::clamp(2.0f / alpha2 - 2.0f, 1.0f, 10000.0f);
+}
+
+SurfaceReflectance mapMetallicRoughness(const glm::vec3& base, float metallic, float roughness,
+                                        const glm::vec3& emitted) {
+    SurfaceReflectance r;
+    r.diffuse = base * (1.0f - metallic);
+    r.ambient = base;
+    r.specular = glm::mix(glm::vec3(0.04f), base, metallic);
+    r.exponent = specularExponent(roughness);
+    r.emitted = emitted;
+    return r;
+}
+
+namespace {
+
+// Texel index along one axis for the sampler's wrap mode.
+int wrapIndex(int i, int size, WrapMode mode) {
+    switch (mode) {
+        case WrapMode::ClampToEdge: return std::clamp(i, 0, size - 1);
+        case WrapMode::MirroredRepeat: {
+            const int period = 2 * size;
+            int m = i % period;
+            if (m < 0) m += period;
+            return m < size ? m : period - 1 - m;
+        }
+        default: {
+            int m = i % size;
+            return m < 0 ? m + size : m;
+        }
+    }
+}
+
+}  // namespace
+
+glm::vec4 sampleTexture(const Image& image, const TextureRef& ref, glm::vec2 uv) {
+    if (image.width <= 0 || image.height <= 0) return glm::vec4(1.0f);
+    const glm::vec3 t = ref.uvTransform * glm::vec3(uv, 1.0f);
+    // Texel centres at (i + 0.5) / size: the sample sits between texels i0 and i0 + 1.
+    float sx = t.x * float(image.width) - 0.5f;
+    float sy = t.y * float(image.height) - 0.5f;
+    if (!std::isfinite(sx) || !std::isfinite(sy)) sx = sy = 0.0f;
+    // Keep the integer part representable; repeat-style wraps are periodic anyway.
+    sx = std::clamp(sx, -1e8f, 1e8f);
+    sy = std::clamp(sy, -1e8f, 1e8f);
+    const float fx0 = std::floor(sx), fy0 = std::floor(sy);
+    const float fx = sx - fx0, fy = sy - fy0;
+    const int x0 = int(fx0), y0 = int(fy0);
+    const int xa = wrapIndex(x0, image.width, ref.wrapS), xb = wrapIndex(x0 + 1, image.width, ref.wrapS);
+    const int ya = wrapIndex(y0, image.height, ref.wrapT), yb = wrapIndex(y0 + 1, image.height, ref.wrapT);
+    auto texel = [&](int x, int y) { return image.texels[size_t(y) * size_t(image.width) + size_t(x)]; };
+    const glm::vec4 top = glm::mix(texel(xa, ya), texel(xb, ya), fx);
+    const glm::vec4 bottom = glm::mix(texel(xa, yb), texel(xb, yb), fx);
+    return glm::mix(top, bottom, fy);
+}
+
+static glm::vec4 sampleRef(const Scene& scene, const TextureRef& ref, const SurfaceAttributes& a) {
+    if (!ref.present() || size_t(ref.image) >= scene.images.size()) return glm::vec4(1.0f);
+    return sampleTexture(scene.images[size_t(ref.image)], ref, a.uv[ref.texCoord ? 1 : 0]);
+}
+
+SurfaceReflectance evaluateMaterial(const Scene& scene, const Material& m,
+                                    const SurfaceAttributes& a) {
+    const glm::vec4 base = m.baseColorFactor * sampleRef(scene, m.baseColorTexture, a) * a.color;
+    float metallic = m.metallicFactor, roughness = m.roughnessFactor;
+    if (m.metallicRoughnessTexture.present()) {
+        const glm::vec4 mr = sampleRef(scene, m.metallicRoughnessTexture, a);
+        metallic *= mr.b;
+        roughness *= mr.g;
+    }
+    metallic = std::clamp(metallic, 0.0f, 1.0f);
+    roughness = std::clamp(roughness, 0.0f, 1.0f);
+    glm::vec3 emitted = m.emissiveFactor * m.emissiveStrength;
+    if (m.emissiveTexture.present()) emitted *= glm::vec3(sampleRef(scene, m.emissiveTexture, a));
+    return mapMetallicRoughness(glm::vec3(base), metallic, roughness, emitted);
+}
+
+bool materialUsesUv(const Material& m, int set) {
+    auto uses = [&](const TextureRef& r) { return r.present() && int(r.texCoord) == set; };
+    return uses(m.baseColorTexture) || uses(m.metallicRoughnessTexture) || uses(m.emissiveTexture);
+}
+
+}  // namespace tessera::scene

@@ -1,0 +1,15 @@
+# SPDX-License-Identifier: Apache-2.0
+# tessera_simd: header-only SIMD value types (include dir = project root); links tessera_cpu.
+# tessera_cpu:  CPU feature detection and ISA names, baseline flags only; its PUBLIC
+#               TESSERA_BUILD_<isa>=1 defines tell compiledIsas() and the dispatcher what exists.
+include(${CMAKE_CURRENT_LIST_DIR}/isa.cmake)
+
+add_library(tessera_cpu STATIC cpu_features.cpp isa.cpp)
+target_include_directories(tessera_cpu PUBLIC ${PROJECT_SOURCE_DIR})
+foreach(isa IN LISTS TESSERA_ISAS)
+  target_compile_definitions(tessera_cpu PUBLIC TESSERA_BUILD_${isa}=1)
+endforeach()
+
+add_library(tessera_simd INTERFACE)
+target_include_directories(tessera_simd INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tessera_simd INTERFACE tessera_cpu)

@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// simd/avx2/vfloat8.h — 8-lane float vector on AVX2 + FMA, plus the float <-> int
+// conversions. Lane results equal vfloat_n<8>'s bit for bit except fmadd (fused here) and
+// rcp (see simd/scalar/vfloat_n.h). Include through simd/simd.h only (avx2 TUs).
+#pragma once
+
+#include <immintrin.h>
+
+#include <cstdint>
+#include <ostream>
+
+#include "simd/avx2/vint8.h"
+#include "simd/avx2/vmask8.h"
+#include "simd/config.h"
+
+namespace tessera::simd {
+inline namespace TESSERA_ISA_NS {
+
+struct vfloat8 {
+    static constexpr int kLanes = 8;
+    __m256 v;
+
+    // --- Constructors ---
+    vfloat8() = default;
+    TESSERA_FORCEINLINE vfloat8(__m256 a) : v(a) {}
+    TESSERA_FORCEINLINE vfloat8(float x) : v(_mm256_set1_ps(x)) {}   // broadcast
+
+    // --- Constants ---
+    TESSERA_FORCEINLINE explicit vfloat8(ZeroTy) : v(_mm256_setzero_ps()) {}
+    TESSERA_FORCEINLINE explicit vfloat8(OneTy) : v(_mm256_set1_ps(1.0f)) {}
+    TESSERA_FORCEINLINE explicit vfloat8(StepTy)
+        : v(_mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f)) {}
+
+    /// Lane i; for tests and debugging, not for kernels' inner loops.
+    TESSERA_FORCEINLINE float operator[](int i) const {
+        alignas(32) float lanes[8];
+        _mm256_store_ps(lanes, v);
+        return lanes[i];
+    }
+
+    // --- Loads and stores ---
+    /// `p` 32-byte aligned.
+    static TESSERA_FORCEINLINE vfloat8 load(const float* p) { return _mm256_load_ps(p); }
+    static TESSERA_FORCEINLINE vfloat8 loadu(const float* p) { return _mm256_loadu_ps(p); }
+    static TESSERA_FORCEINLINE vfloat8 broadcast(const float* p) { return _mm256_broadcast_ss(p); }
+};
+
+/// `p` 32-byte aligned.
+TESSERA_FORCEINLINE void store(float* p, vfloat8 a) { _mm256_store_ps(p, a.v); }
+TESSERA_FORCEINLINE void storeu(float* p, vfloat8 a) { _mm256_storeu_ps(p, a.v); }
+/// Writes only the lanes set in `m`; the others are neither written nor fault (vmaskmovps).
+TESSERA_FORCEINLINE void store(vmask8 m, float* p, vfloat8 a) {
+    _mm256_maskstore_ps(p, m.asInt(), a.v);
+}
+/// Lane i = base[idx[i]]; every index must be in range.
+TESSERA_FORCEINLINE vfloat8 gather(const float* base, vint8 idx) {
+    return _mm256_i32gather_ps(base, idx.v, 4);
+}
+
+// --- Arithmetic ---
+TESSERA_FORCEINLINE vfloat8 operator+(vfloat8 a, vfloat8 b) { return _mm256_add_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vfloat8 operator-(vfloat8 a, vfloat8 b) { return _mm256_sub_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vfloat8 operator*(vfloat8 a, vfloat8 b) { return _mm256_mul_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vfloat8 operator/(vfloat8 a, vfloat8 b) { return _mm256_div_ps(a.v, b.v); }
+/// Flips the sign bit, NaN included.
+TESSERA_FORCEINLINE vfloat8 operator-(vfloat8 a) {
+    return _mm256_xor_ps(a.v, _mm256_set1_ps(-0.0f));
+}
+TESSERA_FORCEINLINE vfloat8& operator+=(vfloat8& a, vfloat8 b) { return a = a + b; }
+TESSERA_FORCEINLINE vfloat8& operator-=(vfloat8& a, vfloat8 b) { return a = a - b; }
+TESSERA_FORCEINLINE vfloat8& operator*=(vfloat8& a, vfloat8 b) { return a = a * b; }
+
+/// a < b ? a : b: b when either is NaN or both are zeros.
+TESSERA_FORCEINLINE vfloat8 min(vfloat8 a, vfloat8 b) { return _mm256_min_ps(a.v, b.v); }
+/// a > b ? a : b: b when either is NaN or both are zeros.
+TESSERA_FORCEINLINE vfloat8 max(vfloat8 a, vfloat8 b) { return _mm256_max_ps(a.v, b.v); }
+/// Clears the sign bit, NaN included.
+TESSERA_FORCEINLINE vfloat8 abs(vfloat8 a) {
+    return _mm256_and_ps(a.v, _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff)));
+}
+TESSERA_FORCEINLINE vfloat8 sqrt(vfloat8 a) { return _mm256_sqrt_ps(a.v); }
+TESSERA_FORCEINLINE vfloat8 floor(vfloat8 a) {
+    return _mm256_round_ps(a.v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+}
+/// To the nearest integer, ties to even.
+TESSERA_FORCEINLINE vfloat8 round(vfloat8 a) {
+    return _mm256_round_ps(a.v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+}
+/// a * b + c with ONE rounding (vfmadd). Not bit-exact across ISAs: shading only.
+TESSERA_FORCEINLINE vfloat8 fmadd(vfloat8 a, vfloat8 b, vfloat8 c) {
+    return _mm256_fmadd_ps(a.v, b.v, c.v);
+}
+/// Approximate 1/a (rcpps, relative error <= 1.5 * 2^-12). Not bit-exact across ISAs.
+TESSERA_FORCEINLINE vfloat8 rcp(vfloat8 a) { return _mm256_rcp_ps(a.v); }
+
+// --- Conversions ---
+/// Truncates toward zero; NaN and out-of-range give INT32_MIN, also for constants (opaque).
+TESSERA_FORCEINLINE vint8 toInt(vfloat8 a) {
+    TESSERA_OPAQUE(a.v);
+    return _mm256_cvttps_epi32(a.v);
+}
+/// Rounds to nearest even (assumes the default MXCSR); NaN and out-of-range give INT32_MIN.
+TESSERA_FORCEINLINE vint8 toIntRound(vfloat8 a) { return _mm256_cvtps_epi32(a.v); }
+/// Rounds to nearest even where |a| > 2^24.
+TESSERA_FORCEINLINE vfloat8 toFloat(vint8 a) { return _mm256_cvtepi32_ps(a.v); }
+TESSERA_FORCEINLINE vint8 asInt(vfloat8 a) { return _mm256_castps_si256(a.v); }
+TESSERA_FORCEINLINE vfloat8 asFloat(vint8 a) { return _mm256_castsi256_ps(a.v); }
+
+// --- Comparison and select (ordered: false if either is NaN, except !=) ---
+TESSERA_FORCEINLINE vmask8 operator==(vfloat8 a, vfloat8 b) {
+    return _mm256_cmp_ps(a.v, b.v, _CMP_EQ_OQ);
+}
+TESSERA_FORCEINLINE vmask8 operator!=(vfloat8 a, vfloat8 b) {
+    return _mm256_cmp_ps(a.v, b.v, _CMP_NEQ_UQ);
+}
+TESSERA_FORCEINLINE vmask8 operator<(vfloat8 a, vfloat8 b) {
+    return _mm256_cmp_ps(a.v, b.v, _CMP_LT_OQ);
+}
+TESSERA_FORCEINLINE vmask8 operator<=(vfloat8 a, vfloat8 b) {
+    return _mm256_cmp_ps(a.v, b.v, _CMP_LE_OQ);
+}
+TESSERA_FORCEINLINE vmask8 operator>(vfloat8 a, vfloat8 b) {
+    return _mm256_cmp_ps(a.v, b.v, _CMP_GT_OQ);
+}
+TESSERA_FORCEINLINE vmask8 operator>=(vfloat8 a, vfloat8 b) {
+    return _mm256_cmp_ps(a.v, b.v, _CMP_GE_OQ);
+}
+/// Lane i = m[i] ? t[i] : f[i].
+TESSERA_FORCEINLINE vfloat8 select(vmask8 m, vfloat8 t, vfloat8 f) {
+    return _mm256_blendv_ps(f.v, t.v, m.v);
+}
+
+// --- Debug printing ---
+TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vfloat8 a) {
+    os << '<';
+    for (int i = 0; i < 8; ++i) os << (i ? ", " : "") << a[i];
+    return os << '>';
+}
+
+}  // namespace TESSERA_ISA_NS
+}  // namespace tessera::simd

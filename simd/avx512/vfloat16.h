@@ -1,0 +1,140 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// simd/avx512/vfloat16.h — 16-lane float vector on AVX-512, plus the float <-> int
+// conversions. Lane results equal vfloat_n<16>'s bit for bit except fmadd (fused here) and
+// rcp (rcp14ps; see simd/scalar/vfloat_n.h). Include through simd/simd.h only.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+
+#include "simd/avx512/intrinsics.h"
+#include "simd/avx512/vint16.h"
+#include "simd/avx512/vmask16.h"
+#include "simd/config.h"
+
+namespace tessera::simd {
+inline namespace TESSERA_ISA_NS {
+
+struct vfloat16 {
+    static constexpr int kLanes = 16;
+    __m512 v;
+
+    // --- Constructors ---
+    vfloat16() = default;
+    TESSERA_FORCEINLINE vfloat16(__m512 a) : v(a) {}
+    TESSERA_FORCEINLINE vfloat16(float x) : v(_mm512_set1_ps(x)) {}   // broadcast
+
+    // --- Constants ---
+    TESSERA_FORCEINLINE explicit vfloat16(ZeroTy) : v(_mm512_setzero_ps()) {}
+    TESSERA_FORCEINLINE explicit vfloat16(OneTy) : v(_mm512_set1_ps(1.0f)) {}
+    TESSERA_FORCEINLINE explicit vfloat16(StepTy)
+        : v(_mm512_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f, 8.0f, 9.0f, 10.0f, 11.0f,
+                           12.0f, 13.0f, 14.0f, 15.0f)) {}
+
+    /// Lane i; for tests and debugging, not for kernels' inner loops.
+    TESSERA_FORCEINLINE float operator[](int i) const {
+        alignas(64) float lanes[16];
+        _mm512_store_ps(lanes, v);
+        return lanes[i];
+    }
+
+    // --- Loads and stores ---
+    /// `p` 64-byte aligned.
+    static TESSERA_FORCEINLINE vfloat16 load(const float* p) { return _mm512_load_ps(p); }
+    static TESSERA_FORCEINLINE vfloat16 loadu(const float* p) { return _mm512_loadu_ps(p); }
+    static TESSERA_FORCEINLINE vfloat16 broadcast(const float* p) { return _mm512_set1_ps(*p); }
+};
+
+/// `p` 64-byte aligned.
+TESSERA_FORCEINLINE void store(float* p, vfloat16 a) { _mm512_store_ps(p, a.v); }
+TESSERA_FORCEINLINE void storeu(float* p, vfloat16 a) { _mm512_storeu_ps(p, a.v); }
+/// Writes only the lanes set in `m`; the others are neither written nor fault.
+TESSERA_FORCEINLINE void store(vmask16 m, float* p, vfloat16 a) {
+    _mm512_mask_storeu_ps(p, m.v, a.v);
+}
+/// Lane i = base[idx[i]]; every index must be in range.
+TESSERA_FORCEINLINE vfloat16 gather(const float* base, vint16 idx) {
+    return _mm512_i32gather_ps(idx.v, base, 4);
+}
+
+// --- Arithmetic ---
+TESSERA_FORCEINLINE vfloat16 operator+(vfloat16 a, vfloat16 b) { return _mm512_add_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vfloat16 operator-(vfloat16 a, vfloat16 b) { return _mm512_sub_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vfloat16 operator*(vfloat16 a, vfloat16 b) { return _mm512_mul_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vfloat16 operator/(vfloat16 a, vfloat16 b) { return _mm512_div_ps(a.v, b.v); }
+/// Flips the sign bit, NaN included.
+TESSERA_FORCEINLINE vfloat16 operator-(vfloat16 a) {
+    return _mm512_xor_ps(a.v, _mm512_set1_ps(-0.0f));
+}
+TESSERA_FORCEINLINE vfloat16& operator+=(vfloat16& a, vfloat16 b) { return a = a + b; }
+TESSERA_FORCEINLINE vfloat16& operator-=(vfloat16& a, vfloat16 b) { return a = a - b; }
+TESSERA_FORCEINLINE vfloat16& operator*=(vfloat16& a, vfloat16 b) { return a = a * b; }
+
+/// a < b ? a : b: b when either is NaN or both are zeros.
+TESSERA_FORCEINLINE vfloat16 min(vfloat16 a, vfloat16 b) { return _mm512_min_ps(a.v, b.v); }
+/// a > b ? a : b: b when either is NaN or both are zeros.
+TESSERA_FORCEINLINE vfloat16 max(vfloat16 a, vfloat16 b) { return _mm512_max_ps(a.v, b.v); }
+/// Clears the sign bit, NaN included.
+TESSERA_FORCEINLINE vfloat16 abs(vfloat16 a) { return _mm512_abs_ps(a.v); }
+TESSERA_FORCEINLINE vfloat16 sqrt(vfloat16 a) { return _mm512_sqrt_ps(a.v); }
+TESSERA_FORCEINLINE vfloat16 floor(vfloat16 a) {
+    return _mm512_roundscale_ps(a.v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+}
+/// To the nearest integer, ties to even.
+TESSERA_FORCEINLINE vfloat16 round(vfloat16 a) {
+    return _mm512_roundscale_ps(a.v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+}
+/// a * b + c with ONE rounding (vfmadd). Not bit-exact across ISAs: shading only.
+TESSERA_FORCEINLINE vfloat16 fmadd(vfloat16 a, vfloat16 b, vfloat16 c) {
+    return _mm512_fmadd_ps(a.v, b.v, c.v);
+}
+/// Approximate 1/a (rcp14ps, relative error < 2^-14). Not bit-exact across ISAs.
+TESSERA_FORCEINLINE vfloat16 rcp(vfloat16 a) { return _mm512_rcp14_ps(a.v); }
+
+// --- Conversions ---
+/// Truncates toward zero; NaN and out-of-range give INT32_MIN, also for constants (opaque).
+TESSERA_FORCEINLINE vint16 toInt(vfloat16 a) {
+    TESSERA_OPAQUE(a.v);
+    return _mm512_cvttps_epi32(a.v);
+}
+/// Rounds to nearest even (assumes the default MXCSR); NaN and out-of-range give INT32_MIN.
+TESSERA_FORCEINLINE vint16 toIntRound(vfloat16 a) { return _mm512_cvtps_epi32(a.v); }
+/// Rounds to nearest even where |a| > 2^24.
+TESSERA_FORCEINLINE vfloat16 toFloat(vint16 a) { return _mm512_cvtepi32_ps(a.v); }
+TESSERA_FORCEINLINE vint16 asInt(vfloat16 a) { return _mm512_castps_si512(a.v); }
+TESSERA_FORCEINLINE vfloat16 asFloat(vint16 a) { return _mm512_castsi512_ps(a.v); }
+
+// --- Comparison and select (ordered: false if either is NaN, except !=) ---
+TESSERA_FORCEINLINE vmask16 operator==(vfloat16 a, vfloat16 b) {
+    return _mm512_cmp_ps_mask(a.v, b.v, _CMP_EQ_OQ);
+}
+TESSERA_FORCEINLINE vmask16 operator!=(vfloat16 a, vfloat16 b) {
+    return _mm512_cmp_ps_mask(a.v, b.v, _CMP_NEQ_UQ);
+}
+TESSERA_FORCEINLINE vmask16 operator<(vfloat16 a, vfloat16 b) {
+    return _mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ);
+}
+TESSERA_FORCEINLINE vmask16 operator<=(vfloat16 a, vfloat16 b) {
+    return _mm512_cmp_ps_mask(a.v, b.v, _CMP_LE_OQ);
+}
+TESSERA_FORCEINLINE vmask16 operator>(vfloat16 a, vfloat16 b) {
+    return _mm512_cmp_ps_mask(a.v, b.v, _CMP_GT_OQ);
+}
+TESSERA_FORCEINLINE vmask16 operator>=(vfloat16 a, vfloat16 b) {
+    return _mm512_cmp_ps_mask(a.v, b.v, _CMP_GE_OQ);
+}
+/// Lane i = m[i] ? t[i] : f[i].
+TESSERA_FORCEINLINE vfloat16 select(vmask16 m, vfloat16 t, vfloat16 f) {
+    return _mm512_mask_blend_ps(m.v, f.v, t.v);
+}
+
+// --- Debug printing ---
+TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vfloat16 a) {
+    os << '<';
+    for (int i = 0; i < 16; ++i) os << (i ? ", " : "") << a[i];
+    return os << '>';
+}
+
+}  // namespace TESSERA_ISA_NS
+}  // namespace tessera::simd

@@ -1,0 +1,204 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// simd/scalar/vfloat_n.h — portable N-lane float vector: IEEE single, round to nearest, with
+// exactly the lane results SSE4.1/AVX2/AVX-512 give (min/max, conversions, NaN compares).
+// The scalar variant's vfloatx (N = 8) and the tests' oracle. Include through simd/simd.h only.
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+
+#include "simd/config.h"
+#include "simd/scalar/vint_n.h"
+#include "simd/scalar/vmask_n.h"
+
+namespace tessera::simd {
+inline namespace TESSERA_ISA_NS {
+namespace detail {
+
+/// cvttps2dq on one lane: truncation, and INT32_MIN (the x86 "integer indefinite") for NaN
+/// and anything outside [-2^31, 2^31), where a C++ cast would be undefined.
+TESSERA_FORCEINLINE int32_t truncToInt(float x) {
+    return (x >= -2147483648.0f && x < 2147483648.0f) ? int32_t(x) : INT32_MIN;
+}
+
+}  // namespace detail
+
+template <int N>
+struct vfloat_n {
+    static constexpr int kLanes = N;
+    float v[N];
+
+    // --- Constructors ---
+    vfloat_n() = default;
+    TESSERA_FORCEINLINE vfloat_n(float x) {   // broadcast; implicit so that `a * 0.5f` reads well
+        for (int i = 0; i < N; ++i) v[i] = x;
+    }
+
+    // --- Constants ---
+    TESSERA_FORCEINLINE explicit vfloat_n(ZeroTy) : vfloat_n(0.0f) {}
+    TESSERA_FORCEINLINE explicit vfloat_n(OneTy) : vfloat_n(1.0f) {}
+    TESSERA_FORCEINLINE explicit vfloat_n(StepTy) {
+        for (int i = 0; i < N; ++i) v[i] = float(i);
+    }
+
+    /// Lane i; for tests and debugging, not for kernels' inner loops.
+    TESSERA_FORCEINLINE float operator[](int i) const { return v[i]; }
+
+    // --- Loads and stores ---
+    /// `p` aligned to sizeof(vfloat_n) in the SIMD variants; any alignment works here.
+    static TESSERA_FORCEINLINE vfloat_n load(const float* p) { return loadu(p); }
+    static TESSERA_FORCEINLINE vfloat_n loadu(const float* p) {
+        vfloat_n r;
+        for (int i = 0; i < N; ++i) r.v[i] = p[i];
+        return r;
+    }
+    static TESSERA_FORCEINLINE vfloat_n broadcast(const float* p) { return vfloat_n(*p); }
+    friend TESSERA_FORCEINLINE void store(float* p, vfloat_n a) { storeu(p, a); }
+    friend TESSERA_FORCEINLINE void storeu(float* p, vfloat_n a) {
+        for (int i = 0; i < N; ++i) p[i] = a.v[i];
+    }
+    /// Writes only the lanes set in `m`; the others are neither read nor written.
+    friend TESSERA_FORCEINLINE void store(vmask_n<N> m, float* p, vfloat_n a) {
+        for (int i = 0; i < N; ++i)
+            if (m.v[i]) p[i] = a.v[i];
+    }
+
+    // --- Arithmetic ---
+    friend TESSERA_FORCEINLINE vfloat_n operator+(vfloat_n a, vfloat_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] += b.v[i];
+        return a;
+    }
+    friend TESSERA_FORCEINLINE vfloat_n operator-(vfloat_n a, vfloat_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] -= b.v[i];
+        return a;
+    }
+    friend TESSERA_FORCEINLINE vfloat_n operator*(vfloat_n a, vfloat_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] *= b.v[i];
+        return a;
+    }
+    friend TESSERA_FORCEINLINE vfloat_n operator/(vfloat_n a, vfloat_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] /= b.v[i];
+        return a;
+    }
+    /// Flips the sign bit, NaN included.
+    friend TESSERA_FORCEINLINE vfloat_n operator-(vfloat_n a) {
+        for (int i = 0; i < N; ++i) a.v[i] = -a.v[i];
+        return a;
+    }
+    friend TESSERA_FORCEINLINE vfloat_n& operator+=(vfloat_n& a, vfloat_n b) { return a = a + b; }
+    friend TESSERA_FORCEINLINE vfloat_n& operator-=(vfloat_n& a, vfloat_n b) { return a = a - b; }
+    friend TESSERA_FORCEINLINE vfloat_n& operator*=(vfloat_n& a, vfloat_n b) { return a = a * b; }
+
+    /// minps: a < b ? a : b. So b when either is NaN, and b for min(-0, +0) and min(+0, -0).
+    friend TESSERA_FORCEINLINE vfloat_n min(vfloat_n a, vfloat_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] = a.v[i] < b.v[i] ? a.v[i] : b.v[i];
+        return a;
+    }
+    /// maxps: a > b ? a : b. So b when either is NaN or both are zeros.
+    friend TESSERA_FORCEINLINE vfloat_n max(vfloat_n a, vfloat_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] = a.v[i] > b.v[i] ? a.v[i] : b.v[i];
+        return a;
+    }
+    /// Clears the sign bit, NaN included.
+    friend TESSERA_FORCEINLINE vfloat_n abs(vfloat_n a) {
+        for (int i = 0; i < N; ++i)
+            a.v[i] = __builtin_bit_cast(float, __builtin_bit_cast(uint32_t, a.v[i]) & 0x7fffffffu);
+        return a;
+    }
+    /// Correctly rounded (IEEE), as sqrtps.
+    friend TESSERA_FORCEINLINE vfloat_n sqrt(vfloat_n a) {
+        for (int i = 0; i < N; ++i) a.v[i] = __builtin_sqrtf(a.v[i]);
+        return a;
+    }
+    friend TESSERA_FORCEINLINE vfloat_n floor(vfloat_n a) {
+        for (int i = 0; i < N; ++i) a.v[i] = __builtin_floorf(a.v[i]);
+        return a;
+    }
+    /// To the nearest integer, ties to even: round(2.5f) == 2, round(-0.3f) == -0.
+    friend TESSERA_FORCEINLINE vfloat_n round(vfloat_n a) {
+        for (int i = 0; i < N; ++i) a.v[i] = __builtin_roundevenf(a.v[i]);
+        return a;
+    }
+    /// a * b + c. NOT bit-exact across ISAs: fused (one rounding) on AVX2 and AVX-512,
+    /// two roundings here and on SSE4.1. For shading only, never for anything feeding the VB.
+    friend TESSERA_FORCEINLINE vfloat_n fmadd(vfloat_n a, vfloat_n b, vfloat_n c) {
+        return a * b + c;
+    }
+    /// Approximate 1/a: relative error <= 1.5 * 2^-12 on SIMD ISAs (rcpps, rcp14ps), exact
+    /// here. NOT bit-exact across ISAs; never for anything feeding the VB.
+    friend TESSERA_FORCEINLINE vfloat_n rcp(vfloat_n a) { return vfloat_n(1.0f) / a; }
+
+    // --- Conversions ---
+    /// Truncates toward zero (a C cast for in-range values); NaN and out-of-range give INT32_MIN.
+    friend TESSERA_FORCEINLINE vint_n<N> toInt(vfloat_n a) {
+        vint_n<N> r;
+        for (int i = 0; i < N; ++i) r.v[i] = detail::truncToInt(a.v[i]);
+        return r;
+    }
+    /// Rounds to nearest, ties to even (cvtps2dq under the default MXCSR); else as toInt().
+    friend TESSERA_FORCEINLINE vint_n<N> toIntRound(vfloat_n a) { return toInt(round(a)); }
+    /// Reinterprets the bits.
+    friend TESSERA_FORCEINLINE vint_n<N> asInt(vfloat_n a) {
+        vint_n<N> r;
+        for (int i = 0; i < N; ++i) r.v[i] = __builtin_bit_cast(int32_t, a.v[i]);
+        return r;
+    }
+
+    // --- Comparison and select (ordered: false if either is NaN, except !=) ---
+    friend TESSERA_FORCEINLINE vmask_n<N> operator==(vfloat_n a, vfloat_n b) {
+        vmask_n<N> m;
+        for (int i = 0; i < N; ++i) m.v[i] = a.v[i] == b.v[i];
+        return m;
+    }
+    friend TESSERA_FORCEINLINE vmask_n<N> operator!=(vfloat_n a, vfloat_n b) { return ~(a == b); }
+    friend TESSERA_FORCEINLINE vmask_n<N> operator<(vfloat_n a, vfloat_n b) {
+        vmask_n<N> m;
+        for (int i = 0; i < N; ++i) m.v[i] = a.v[i] < b.v[i];
+        return m;
+    }
+    friend TESSERA_FORCEINLINE vmask_n<N> operator<=(vfloat_n a, vfloat_n b) {
+        vmask_n<N> m;
+        for (int i = 0; i < N; ++i) m.v[i] = a.v[i] <= b.v[i];
+        return m;
+    }
+    friend TESSERA_FORCEINLINE vmask_n<N> operator>(vfloat_n a, vfloat_n b) { return b < a; }
+    friend TESSERA_FORCEINLINE vmask_n<N> operator>=(vfloat_n a, vfloat_n b) { return b <= a; }
+    /// Lane i = m[i] ? t[i] : f[i].
+    friend TESSERA_FORCEINLINE vfloat_n select(vmask_n<N> m, vfloat_n t, vfloat_n f) {
+        for (int i = 0; i < N; ++i) t.v[i] = m.v[i] ? t.v[i] : f.v[i];
+        return t;
+    }
+
+    // --- Debug printing ---
+    friend TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vfloat_n a) {
+        os << '<';
+        for (int i = 0; i < N; ++i) os << (i ? ", " : "") << a.v[i];
+        return os << '>';
+    }
+};
+
+/// Converts each lane, rounding to nearest even where |i| > 2^24.
+template <int N>
+TESSERA_FORCEINLINE vfloat_n<N> toFloat(vint_n<N> a) {
+    vfloat_n<N> r;
+    for (int i = 0; i < N; ++i) r.v[i] = float(a.v[i]);
+    return r;
+}
+/// Reinterprets the bits.
+template <int N>
+TESSERA_FORCEINLINE vfloat_n<N> asFloat(vint_n<N> a) {
+    vfloat_n<N> r;
+    for (int i = 0; i < N; ++i) r.v[i] = __builtin_bit_cast(float, a.v[i]);
+    return r;
+}
+/// Lane i = base[idx[i]]; every index must be in range.
+template <int N>
+TESSERA_FORCEINLINE vfloat_n<N> gather(const float* base, vint_n<N> idx) {
+    vfloat_n<N> r;
+    for (int i = 0; i < N; ++i) r.v[i] = base[idx.v[i]];
+    return r;
+}
+
+}  // namespace TESSERA_ISA_NS
+}  // namespace tessera::simd

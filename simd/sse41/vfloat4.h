@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// simd/sse41/vfloat4.h — 4-lane float vector on SSE4.1 (roundps, blendvps), plus the
+// float <-> int conversions. Lane results equal vfloat_n<4>'s bit for bit except fmadd and
+// rcp (see simd/scalar/vfloat_n.h). Include through simd/simd.h only (sse41 TUs).
+#pragma once
+
+#include <immintrin.h>
+
+#include <cstdint>
+#include <ostream>
+
+#include "simd/config.h"
+#include "simd/sse41/vint4.h"
+#include "simd/sse41/vmask4.h"
+
+namespace tessera::simd {
+inline namespace TESSERA_ISA_NS {
+
+struct vfloat4 {
+    static constexpr int kLanes = 4;
+    __m128 v;
+
+    // --- Constructors ---
+    vfloat4() = default;
+    TESSERA_FORCEINLINE vfloat4(__m128 a) : v(a) {}
+    TESSERA_FORCEINLINE vfloat4(float x) : v(_mm_set1_ps(x)) {}   // broadcast
+
+    // --- Constants ---
+    TESSERA_FORCEINLINE explicit vfloat4(ZeroTy) : v(_mm_setzero_ps()) {}
+    TESSERA_FORCEINLINE explicit vfloat4(OneTy) : v(_mm_set1_ps(1.0f)) {}
+    TESSERA_FORCEINLINE explicit vfloat4(StepTy) : v(_mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f)) {}
+
+    /// Lane i; for tests and debugging, not for kernels' inner loops.
+    TESSERA_FORCEINLINE float operator[](int i) const {
+        alignas(16) float lanes[4];
+        _mm_store_ps(lanes, v);
+        return lanes[i];
+    }
+
+    // --- Loads and stores ---
+    /// `p` 16-byte aligned.
+    static TESSERA_FORCEINLINE vfloat4 load(const float* p) { return _mm_load_ps(p); }
+    static TESSERA_FORCEINLINE vfloat4 loadu(const float* p) { return _mm_loadu_ps(p); }
+    static TESSERA_FORCEINLINE vfloat4 broadcast(const float* p) { return _mm_set1_ps(*p); }
+};
+
+/// `p` 16-byte aligned.
+TESSERA_FORCEINLINE void store(float* p, vfloat4 a) { _mm_store_ps(p, a.v); }
+TESSERA_FORCEINLINE void storeu(float* p, vfloat4 a) { _mm_storeu_ps(p, a.v); }
+/// Writes only the lanes set in `m`; the others are neither read nor written (emulated).
+TESSERA_FORCEINLINE void store(vmask4 m, float* p, vfloat4 a) {
+    alignas(16) float lanes[4];
+    _mm_store_ps(lanes, a.v);
+    const uint32_t bits = movemask(m);
+    for (int i = 0; i < 4; ++i)
+        if ((bits >> i) & 1u) p[i] = lanes[i];
+}
+/// Lane i = base[idx[i]]; every index must be in range. Emulated: SSE has no gather.
+TESSERA_FORCEINLINE vfloat4 gather(const float* base, vint4 idx) {
+    return _mm_setr_ps(base[_mm_extract_epi32(idx.v, 0)], base[_mm_extract_epi32(idx.v, 1)],
+                       base[_mm_extract_epi32(idx.v, 2)], base[_mm_extract_epi32(idx.v, 3)]);
+}
+
+// --- Arithmetic ---
+TESSERA_FORCEINLINE vfloat4 operator+(vfloat4 a, vfloat4 b) { return _mm_add_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vfloat4 operator-(vfloat4 a, vfloat4 b) { return _mm_sub_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vfloat4 operator*(vfloat4 a, vfloat4 b) { return _mm_mul_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vfloat4 operator/(vfloat4 a, vfloat4 b) { return _mm_div_ps(a.v, b.v); }
+/// Flips the sign bit, NaN included.
+TESSERA_FORCEINLINE vfloat4 operator-(vfloat4 a) { return _mm_xor_ps(a.v, _mm_set1_ps(-0.0f)); }
+TESSERA_FORCEINLINE vfloat4& operator+=(vfloat4& a, vfloat4 b) { return a = a + b; }
+TESSERA_FORCEINLINE vfloat4& operator-=(vfloat4& a, vfloat4 b) { return a = a - b; }
+TESSERA_FORCEINLINE vfloat4& operator*=(vfloat4& a, vfloat4 b) { return a = a * b; }
+
+/// a < b ? a : b: b when either is NaN or both are zeros.
+TESSERA_FORCEINLINE vfloat4 min(vfloat4 a, vfloat4 b) { return _mm_min_ps(a.v, b.v); }
+/// a > b ? a : b: b when either is NaN or both are zeros.
+TESSERA_FORCEINLINE vfloat4 max(vfloat4 a, vfloat4 b) { return _mm_max_ps(a.v, b.v); }
+/// Clears the sign bit, NaN included.
+TESSERA_FORCEINLINE vfloat4 abs(vfloat4 a) {
+    return _mm_and_ps(a.v, _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)));
+}
+TESSERA_FORCEINLINE vfloat4 sqrt(vfloat4 a) { return _mm_sqrt_ps(a.v); }
+TESSERA_FORCEINLINE vfloat4 floor(vfloat4 a) {
+    return _mm_round_ps(a.v, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+}
+/// To the nearest integer, ties to even.
+TESSERA_FORCEINLINE vfloat4 round(vfloat4 a) {
+    return _mm_round_ps(a.v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+}
+/// a * b + c with two roundings (SSE4.1 has no FMA). Not bit-exact across ISAs: shading only.
+TESSERA_FORCEINLINE vfloat4 fmadd(vfloat4 a, vfloat4 b, vfloat4 c) { return a * b + c; }
+/// Approximate 1/a (rcpps, relative error <= 1.5 * 2^-12). Not bit-exact across ISAs.
+TESSERA_FORCEINLINE vfloat4 rcp(vfloat4 a) { return _mm_rcp_ps(a.v); }
+
+// --- Conversions ---
+/// Truncates toward zero; NaN and out-of-range give INT32_MIN, also for constants (opaque).
+TESSERA_FORCEINLINE vint4 toInt(vfloat4 a) {
+    TESSERA_OPAQUE(a.v);
+    return _mm_cvttps_epi32(a.v);
+}
+/// Rounds to nearest even (assumes the default MXCSR); NaN and out-of-range give INT32_MIN.
+TESSERA_FORCEINLINE vint4 toIntRound(vfloat4 a) { return _mm_cvtps_epi32(a.v); }
+/// Rounds to nearest even where |a| > 2^24.
+TESSERA_FORCEINLINE vfloat4 toFloat(vint4 a) { return _mm_cvtepi32_ps(a.v); }
+TESSERA_FORCEINLINE vint4 asInt(vfloat4 a) { return _mm_castps_si128(a.v); }
+TESSERA_FORCEINLINE vfloat4 asFloat(vint4 a) { return _mm_castsi128_ps(a.v); }
+
+// --- Comparison and select (ordered: false if either is NaN, except !=) ---
+TESSERA_FORCEINLINE vmask4 operator==(vfloat4 a, vfloat4 b) { return _mm_cmpeq_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vmask4 operator!=(vfloat4 a, vfloat4 b) { return _mm_cmpneq_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vmask4 operator<(vfloat4 a, vfloat4 b) { return _mm_cmplt_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vmask4 operator<=(vfloat4 a, vfloat4 b) { return _mm_cmple_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vmask4 operator>(vfloat4 a, vfloat4 b) { return _mm_cmpgt_ps(a.v, b.v); }
+TESSERA_FORCEINLINE vmask4 operator>=(vfloat4 a, vfloat4 b) { return _mm_cmpge_ps(a.v, b.v); }
+/// Lane i = m[i] ? t[i] : f[i].
+TESSERA_FORCEINLINE vfloat4 select(vmask4 m, vfloat4 t, vfloat4 f) {
+    return _mm_blendv_ps(f.v, t.v, m.v);
+}
+
+// --- Debug printing ---
+TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vfloat4 a) {
+    return os << '<' << a[0] << ", " << a[1] << ", " << a[2] << ", " << a[3] << '>';
+}
+
+}  // namespace TESSERA_ISA_NS
+}  // namespace tessera::simd

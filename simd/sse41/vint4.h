@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// simd/sse41/vint4.h — 4-lane int32 vector on SSE4.1 (pmulld, pminsd, pblendvb).
+// Lane results equal vint_n<4>'s bit for bit. Include through simd/simd.h only (sse41 TUs).
+#pragma once
+
+#include <immintrin.h>
+
+#include <cstdint>
+#include <ostream>
+
+#include "simd/config.h"
+#include "simd/sse41/vmask4.h"
+
+namespace tessera::simd {
+inline namespace TESSERA_ISA_NS {
+
+struct vint4 {
+    static constexpr int kLanes = 4;
+    __m128i v;
+
+    // --- Constructors ---
+    vint4() = default;
+    TESSERA_FORCEINLINE vint4(__m128i a) : v(a) {}
+    TESSERA_FORCEINLINE vint4(int32_t x) : v(_mm_set1_epi32(x)) {}   // broadcast
+
+    // --- Constants ---
+    TESSERA_FORCEINLINE explicit vint4(ZeroTy) : v(_mm_setzero_si128()) {}
+    TESSERA_FORCEINLINE explicit vint4(OneTy) : v(_mm_set1_epi32(1)) {}
+    TESSERA_FORCEINLINE explicit vint4(StepTy) : v(_mm_setr_epi32(0, 1, 2, 3)) {}
+
+    /// Lane i; for tests and debugging, not for kernels' inner loops.
+    TESSERA_FORCEINLINE int32_t operator[](int i) const {
+        alignas(16) int32_t lanes[4];
+        _mm_store_si128(reinterpret_cast<__m128i*>(lanes), v);
+        return lanes[i];
+    }
+
+    // --- Loads and stores ---
+    /// `p` 16-byte aligned.
+    static TESSERA_FORCEINLINE vint4 load(const int32_t* p) {
+        return _mm_load_si128(reinterpret_cast<const __m128i*>(p));
+    }
+    static TESSERA_FORCEINLINE vint4 loadu(const int32_t* p) {
+        return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+    }
+    static TESSERA_FORCEINLINE vint4 broadcast(const int32_t* p) { return vint4(*p); }
+};
+
+/// `p` 16-byte aligned.
+TESSERA_FORCEINLINE void store(int32_t* p, vint4 a) {
+    _mm_store_si128(reinterpret_cast<__m128i*>(p), a.v);
+}
+TESSERA_FORCEINLINE void storeu(int32_t* p, vint4 a) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(p), a.v);
+}
+/// Writes only the lanes set in `m`; the others are neither read nor written. SSE has no
+/// masked store (maskmovdqu is non-temporal), so this is a loop over the set lanes.
+TESSERA_FORCEINLINE void store(vmask4 m, int32_t* p, vint4 a) {
+    alignas(16) int32_t lanes[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(lanes), a.v);
+    const uint32_t bits = movemask(m);
+    for (int i = 0; i < 4; ++i)
+        if ((bits >> i) & 1u) p[i] = lanes[i];
+}
+/// Lane i = base[idx[i]]; every index must be in range. Emulated: SSE has no gather.
+TESSERA_FORCEINLINE vint4 gather(const int32_t* base, vint4 idx) {
+    return _mm_setr_epi32(base[_mm_extract_epi32(idx.v, 0)], base[_mm_extract_epi32(idx.v, 1)],
+                          base[_mm_extract_epi32(idx.v, 2)], base[_mm_extract_epi32(idx.v, 3)]);
+}
+
+// --- Arithmetic ---
+TESSERA_FORCEINLINE vint4 operator+(vint4 a, vint4 b) { return _mm_add_epi32(a.v, b.v); }
+TESSERA_FORCEINLINE vint4 operator-(vint4 a, vint4 b) { return _mm_sub_epi32(a.v, b.v); }
+TESSERA_FORCEINLINE vint4 operator-(vint4 a) { return _mm_sub_epi32(_mm_setzero_si128(), a.v); }
+/// Low 32 bits of the product.
+TESSERA_FORCEINLINE vint4 operator*(vint4 a, vint4 b) { return _mm_mullo_epi32(a.v, b.v); }
+TESSERA_FORCEINLINE vint4 operator&(vint4 a, vint4 b) { return _mm_and_si128(a.v, b.v); }
+TESSERA_FORCEINLINE vint4 operator|(vint4 a, vint4 b) { return _mm_or_si128(a.v, b.v); }
+TESSERA_FORCEINLINE vint4 operator^(vint4 a, vint4 b) { return _mm_xor_si128(a.v, b.v); }
+TESSERA_FORCEINLINE vint4 operator~(vint4 a) { return _mm_xor_si128(a.v, _mm_set1_epi32(-1)); }
+/// Shifts: 0 <= n <= 31.
+TESSERA_FORCEINLINE vint4 operator<<(vint4 a, int n) { return _mm_slli_epi32(a.v, n); }
+/// Arithmetic shift: copies the sign bit in.
+TESSERA_FORCEINLINE vint4 operator>>(vint4 a, int n) { return _mm_srai_epi32(a.v, n); }
+/// Logical shift right: shifts zeros in.
+TESSERA_FORCEINLINE vint4 srl(vint4 a, int n) { return _mm_srli_epi32(a.v, n); }
+TESSERA_FORCEINLINE vint4& operator+=(vint4& a, vint4 b) { return a = a + b; }
+TESSERA_FORCEINLINE vint4& operator-=(vint4& a, vint4 b) { return a = a - b; }
+TESSERA_FORCEINLINE vint4& operator&=(vint4& a, vint4 b) { return a = a & b; }
+TESSERA_FORCEINLINE vint4& operator|=(vint4& a, vint4 b) { return a = a | b; }
+
+TESSERA_FORCEINLINE vint4 min(vint4 a, vint4 b) { return _mm_min_epi32(a.v, b.v); }
+TESSERA_FORCEINLINE vint4 max(vint4 a, vint4 b) { return _mm_max_epi32(a.v, b.v); }
+/// |a|, with abs(INT32_MIN) == INT32_MIN.
+TESSERA_FORCEINLINE vint4 abs(vint4 a) { return _mm_abs_epi32(a.v); }
+
+// --- Comparison and select (signed) ---
+TESSERA_FORCEINLINE vmask4 operator==(vint4 a, vint4 b) { return _mm_cmpeq_epi32(a.v, b.v); }
+TESSERA_FORCEINLINE vmask4 operator!=(vint4 a, vint4 b) { return ~(a == b); }
+TESSERA_FORCEINLINE vmask4 operator<(vint4 a, vint4 b) { return _mm_cmplt_epi32(a.v, b.v); }
+TESSERA_FORCEINLINE vmask4 operator>(vint4 a, vint4 b) { return _mm_cmpgt_epi32(a.v, b.v); }
+TESSERA_FORCEINLINE vmask4 operator<=(vint4 a, vint4 b) { return ~(a > b); }
+TESSERA_FORCEINLINE vmask4 operator>=(vint4 a, vint4 b) { return ~(a < b); }
+/// Lane i = m[i] ? t[i] : f[i].
+TESSERA_FORCEINLINE vint4 select(vmask4 m, vint4 t, vint4 f) {
+    return _mm_blendv_epi8(f.v, t.v, m.asInt());
+}
+
+// --- Debug printing ---
+TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vint4 a) {
+    return os << '<' << a[0] << ", " << a[1] << ", " << a[2] << ", " << a[3] << '>';
+}
+
+}  // namespace TESSERA_ISA_NS
+}  // namespace tessera::simd

@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// kernels_test.cpp — the dispatch table and the per-ISA kernels against the scalar build:
+// every table records its ISA; on real and procedural scenes the visibility buffer (ids
+// and depth bits) of every ISA the CPU supports is identical to the scalar kernel's, and
+// colours agree within the contract's tolerance; the frame is identical for 1, 2, 3 and 8
+// threads and for every bin size.
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "core/kernels.h"
+#include "core/renderer.h"
+#include "core/shade.h"
+#include "scene/gltf_loader.h"
+#include "scene/procedural.h"
+#include "simd/cpu_features.h"
+
+namespace tessera {
+namespace {
+
+TEST(Kernels, EachTableRecordsItsIsa) {
+    EXPECT_EQ(scalar::kernelTable().isa, Isa::Scalar);
+#if TESSERA_BUILD_sse41
+    EXPECT_EQ(sse41::kernelTable().isa, Isa::Sse41);
+#endif
+#if TESSERA_BUILD_avx2
+    EXPECT_EQ(avx2::kernelTable().isa, Isa::Avx2);
+#endif
+#if TESSERA_BUILD_avx512
+    EXPECT_EQ(avx512::kernelTable().isa, Isa::Avx512);
+#endif
+    EXPECT_EQ(selectKernels(Isa::Scalar).isa, Isa::Scalar);
+    EXPECT_LE(selectKernels().isa, bestSupportedIsa());
+}
+
+struct Frame {
+    VisibilityBuffer vb;
+    FrameTargets targets;
+};
+
+Frame renderWith(const scene::Scene& s, Isa isa, int threads, int binSize, int w, int h) {
+    RenderOptions o;
+    o.isa = isa;
+    o.threads = threads;
+    o.binSize = binSize;
+    o.normalLayer = o.albedoLayer = true;
+    Renderer r(s, o);
+    Frame f;
+    r.render(resolveCamera(s, {}, w, h), f.vb, f.targets);
+    return f;
+}
+
+bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+std::vector<scene::Scene> testScenes() {
+    std::vector<scene::Scene> scenes;
+    scenes.push_back(scene::makeDemoScene());
+    scenes.push_back(scene::makeBuiltinScene("sphere:60000"));
+    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/StanfordBunny/stanford-bunny.glb"));
+    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/BoxVertexColors/BoxVertexColors.glb"));
+    return scenes;
+}
+
+TEST(Kernels, EveryIsaGivesTheScalarVisibilityBufferBitForBit) {
+    for (const scene::Scene& s : testScenes()) {
+        const Frame ref = renderWith(s, Isa::Scalar, 0, kDefaultBinSize, 517, 301);
+        size_t covered = 0;
+        for (uint32_t id : ref.vb.instId) covered += id != kNoId;
+        EXPECT_GT(covered, 1000u) << s.sourcePath;
+        for (Isa isa : supportedIsas()) {
+            if (isa == Isa::Scalar) continue;
+            const Frame f = renderWith(s, isa, 0, kDefaultBinSize, 517, 301);
+            EXPECT_EQ(f.vb.instId, ref.vb.instId) << s.sourcePath << " " << isaName(isa);
+            EXPECT_EQ(f.vb.primId, ref.vb.primId) << s.sourcePath << " " << isaName(isa);
+            EXPECT_TRUE(sameBits(f.vb.depthKey, ref.vb.depthKey)) << s.sourcePath << " " << isaName(isa);
+            // Colour: within the contract's tolerance (shading may use FMA per ISA).
+            double worst = 0;
+            for (size_t i = 0; i < f.targets.rgba.size(); ++i) {
+                const double a = f.targets.rgba[i], b = ref.targets.rgba[i];
+                worst = std::max(worst, std::abs(a - b) / std::max(1.0, std::abs(b)));
+            }
+            EXPECT_LT(worst, 1e-4) << s.sourcePath << " " << isaName(isa);
+        }
+    }
+}
+
+TEST(Kernels, ThreadCountsAndBinSizesGiveIdenticalFrames) {
+    const scene::Scene s = scene::makeDemoScene();
+    const Frame ref = renderWith(s, bestSupportedIsa(), 1, kDefaultBinSize, 400, 250);
+    for (int threads : {2, 3, 8}) {
+        const Frame f = renderWith(s, bestSupportedIsa(), threads, kDefaultBinSize, 400, 250);
+        EXPECT_EQ(f.vb.primId, ref.vb.primId) << threads << " threads";
+        EXPECT_TRUE(sameBits(f.vb.depthKey, ref.vb.depthKey)) << threads << " threads";
+        EXPECT_TRUE(sameBits(f.targets.rgba, ref.targets.rgba)) << threads << " threads";
+        EXPECT_TRUE(sameBits(f.targets.normal, ref.targets.normal)) << threads << " threads";
+    }
+    for (int bin : {8, 16, 32, 128, 256}) {
+        const Frame f = renderWith(s, bestSupportedIsa(), 0, bin, 400, 250);
+        EXPECT_EQ(f.vb.instId, ref.vb.instId) << "bin " << bin;
+        EXPECT_TRUE(sameBits(f.vb.depthKey, ref.vb.depthKey)) << "bin " << bin;
+        EXPECT_TRUE(sameBits(f.targets.rgba, ref.targets.rgba)) << "bin " << bin;
+    }
+}
+
+// The shading kernel against the double-precision scalar reference (shade.cpp).
+TEST(Kernels, ShadingKernelMatchesTheScalarReference) {
+    for (const scene::Scene& s : testScenes()) {
+        RenderOptions o;
+        o.normalLayer = true;
+        Renderer r(s, o);
+        VisibilityBuffer vb;
+        FrameTargets kernel, reference;
+        const CameraSetup cam = resolveCamera(s, {}, 320, 200);
+        r.render(cam, vb, kernel);
+        reference.resize(320, 200, true, false);
+        shadeRect(s, r.geometry(), vb, {0, 0, 320, 200}, reference);
+        double worst = 0;
+        for (size_t i = 0; i < kernel.rgba.size(); ++i)
+            worst = std::max(worst, std::abs(double(kernel.rgba[i]) - reference.rgba[i]) /
+                                        std::max(1.0, std::abs(double(reference.rgba[i]))));
+        EXPECT_LT(worst, 2e-3) << s.sourcePath;
+        EXPECT_EQ(kernel.z, reference.z) << s.sourcePath;
+    }
+}
+
+}  // namespace
+}  // namespace tessera

@@ -1,0 +1,195 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// raster_test.cpp — stage 3 + 5 against outside answers: the contract's fill-rule vectors
+// (shared/spec/vectors/fill_rule.json, computed outside the project), analytic coverage of
+// single triangles, shared edges and fans covering every pixel exactly once, and the
+// coarse tile classification agreeing with per-pixel coverage.
+#include <fstream>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/raster.h"
+#include "core/triangle_setup.h"
+#include "support/raster_support.h"
+
+namespace tessera {
+namespace {
+
+nlohmann::json loadVectors(const char* name) {
+    std::ifstream in(std::string(TESSERA_SHARED_DIR) + "/spec/vectors/" + name);
+    EXPECT_TRUE(in.good()) << "missing vectors " << name;
+    return nlohmann::json::parse(in);
+}
+
+bool setupFromSubpixel(const nlohmann::json& v, int width, int height, uint32_t primId, SetupTriangle& out) {
+    SubpixelXY s[3];
+    for (int i = 0; i < 3; ++i) s[i] = {v[i][0].get<int32_t>(), v[i][1].get<int32_t>()};
+    return setupSnappedTriangle(s, test::flatDepth(1.0), width, height, 0, primId, out);
+}
+
+TEST(FillRuleVectors, SingleTrianglesCoverExactlyTheListedPixels) {
+    const nlohmann::json doc = loadVectors("fill_rule.json");
+    ASSERT_EQ(doc["subpixel_bits"].get<int>(), kSubpixelBits);
+    int checked = 0;
+    for (const auto& c : doc["cases"]) {
+        if (!c.contains("vertices_subpixel")) continue;
+        const int w = c["width"], h = c["height"];
+        std::set<std::pair<int, int>> expected;
+        for (const auto& p : c["covered"]) expected.insert({p[0].get<int>(), p[1].get<int>()});
+        std::vector<SetupTriangle> tris(1);
+        std::set<std::pair<int, int>> got;
+        if (setupFromSubpixel(c["vertices_subpixel"], w, h, 0, tris[0])) {
+            const std::vector<int> count = test::coverageCount(tris, w, h);
+            ASSERT_FALSE(count.empty()) << c["name"] << ": tile accepted but not fully covered";
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x)
+                    if (count[size_t(y) * w + x]) got.insert({x, y});
+            // The full bin/raster path must agree with the tile functions.
+            const VisibilityBuffer vb = test::rasterizeAll(tris, w, h);
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x)
+                    EXPECT_EQ(vb.covered(vb.index(x, y)), got.count({x, y}) == 1) << c["name"] << " " << x << "," << y;
+        }
+        EXPECT_EQ(got, expected) << "case " << c["name"];
+        ++checked;
+    }
+    EXPECT_GE(checked, 200);
+}
+
+TEST(FillRuleVectors, MeshesCoverEveryPixelExactlyOnce) {
+    const nlohmann::json doc = loadVectors("fill_rule.json");
+    int meshes = 0;
+    for (const auto& c : doc["cases"]) {
+        if (!c.contains("triangles_subpixel")) continue;
+        const int w = c["width"], h = c["height"];
+        std::vector<SetupTriangle> tris;
+        uint32_t prim = 0;
+        for (const auto& t : c["triangles_subpixel"]) {
+            SetupTriangle st;
+            if (setupFromSubpixel(t, w, h, prim++, st)) tris.push_back(st);
+        }
+        const std::vector<int> count = test::coverageCount(tris, w, h);
+        ASSERT_EQ(count.size(), size_t(w) * h) << c["name"];
+        const bool once = c["covered_exactly_once"].get<bool>();
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                if (once) {
+                    EXPECT_EQ(count[size_t(y) * w + x], 1) << c["name"] << " pixel " << x << "," << y;
+                }
+        ++meshes;
+    }
+    EXPECT_GE(meshes, 20);
+}
+
+// Brute-force reference: the contract's rule evaluated per pixel in plain integers.
+bool referenceCovers(const SubpixelXY v[3], int x, int y) {
+    int64_t area = int64_t(v[1].x - v[0].x) * (v[2].y - v[0].y) - int64_t(v[1].y - v[0].y) * (v[2].x - v[0].x);
+    if (area == 0) return false;
+    SubpixelXY p[3] = {v[0], v[1], v[2]};
+    if (area < 0) std::swap(p[1], p[2]);
+    const int64_t px = int64_t(x) * 256 + 128, py = int64_t(y) * 256 + 128;
+    for (int i = 0; i < 3; ++i) {
+        const SubpixelXY a = p[i], b = p[(i + 1) % 3];
+        const int64_t e = int64_t(b.x - a.x) * (py - a.y) - int64_t(b.y - a.y) * (px - a.x);
+        const bool topLeft = (a.y == b.y && b.x > a.x) || b.y < a.y;
+        if (e < 0 || (e == 0 && !topLeft)) return false;
+    }
+    return true;
+}
+
+TEST(Raster, RandomTrianglesMatchBruteForceAndTileClassesAreConsistent) {
+    std::mt19937 rng(1234);
+    const int w = 50, h = 37;  // not multiples of the tile size
+    std::uniform_int_distribution<int32_t> cx(-600, w * 256 + 600), cy(-600, h * 256 + 600);
+    std::uniform_int_distribution<int32_t> snapGrid(0, 3);
+    int nonEmpty = 0;
+    for (int iter = 0; iter < 3000; ++iter) {
+        SubpixelXY v[3];
+        for (SubpixelXY& p : v) {
+            p = {cx(rng), cy(rng)};
+            // Put many vertices and edges exactly on pixel centres to exercise the tie rule.
+            if (snapGrid(rng) == 0) p = {p.x / 256 * 256 + 128, p.y / 256 * 256 + 128};
+        }
+        if (iter % 3 == 0) v[1].y = v[0].y;  // horizontal edges
+        if (iter % 5 == 0) v[2].x = v[1].x;  // vertical edges
+        std::vector<SetupTriangle> tris(1);
+        const bool ok = setupSnappedTriangle(v, test::flatDepth(1.0), w, h, 0, 0, tris[0]);
+        std::vector<int> count = ok ? test::coverageCount(tris, w, h) : std::vector<int>(size_t(w) * h, 0);
+        ASSERT_EQ(count.size(), size_t(w) * h) << "accept without full coverage, iteration " << iter;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const bool expect = referenceCovers(v, x, y);
+                ASSERT_EQ(count[size_t(y) * w + x], expect ? 1 : 0) << "iteration " << iter << " pixel " << x << "," << y;
+                nonEmpty += expect;
+            }
+    }
+    EXPECT_GT(nonEmpty, 10000);
+}
+
+TEST(Raster, SharedEdgeAndFanCoverEachPixelExactlyOnce) {
+    const int w = 64, h = 64;
+    const DepthPlane keys = test::flatDepth(1.0);
+    // A fan of 37 triangles around a vertex on a pixel centre, and one around a vertex
+    // between centres, both reaching past the image (clipped by the bbox).
+    for (const SubpixelXY centre : {SubpixelXY{32 * 256 + 128, 32 * 256 + 128}, SubpixelXY{8000, 8100}}) {
+        std::vector<SetupTriangle> tris;
+        const int n = 37;
+        std::vector<SubpixelXY> rim;
+        for (int i = 0; i < n; ++i) {
+            const double a = 2 * M_PI * i / n + 0.1;
+            rim.push_back({int32_t(centre.x + std::lround(std::cos(a) * 40000)),
+                           int32_t(centre.y + std::lround(std::sin(a) * 40000))});
+        }
+        for (int i = 0; i < n; ++i) {
+            const SubpixelXY v[3] = {centre, rim[i], rim[(i + 1) % n]};
+            SetupTriangle st;
+            if (setupSnappedTriangle(v, keys, w, h, 0, uint32_t(i), st)) tris.push_back(st);
+        }
+        const std::vector<int> count = test::coverageCount(tris, w, h);
+        ASSERT_EQ(count.size(), size_t(w) * h);
+        for (int i = 0; i < w * h; ++i) ASSERT_EQ(count[size_t(i)], 1) << "pixel " << i % w << "," << i / w;
+    }
+}
+
+TEST(Raster, DepthTestKeepsNearestAndEarlierOnTies) {
+    const int w = 16, h = 16;
+    const SubpixelXY big[3] = {{-1000, -1000}, {5000, -1000}, {-1000, 5000}};
+    std::vector<SetupTriangle> tris(3);
+    const DepthPlane far = test::flatDepth(0.5), near = test::flatDepth(0.75);
+    ASSERT_TRUE(setupSnappedTriangle(big, far, w, h, 0, 0, tris[0]));
+    ASSERT_TRUE(setupSnappedTriangle(big, near, w, h, 1, 0, tris[1]));
+    ASSERT_TRUE(setupSnappedTriangle(big, near, w, h, 2, 0, tris[2]));  // ties with 1: loses
+    const VisibilityBuffer vb = test::rasterizeAll(tris, w, h);
+    EXPECT_EQ(vb.instId[vb.index(2, 2)], 1u);
+    EXPECT_FLOAT_EQ(vb.depthKey[vb.index(2, 2)], 0.75f);
+    EXPECT_EQ(vb.instId[vb.index(15, 15)], kNoId);  // outside the hypotenuse
+}
+
+TEST(Raster, BinSizeDoesNotChangeTheImage) {
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int32_t> c(-2000, 300 * 256);
+    std::uniform_real_distribution<double> k(0.1, 1.0);
+    std::vector<SetupTriangle> tris;
+    for (uint32_t i = 0; i < 400; ++i) {
+        const SubpixelXY v[3] = {{c(rng), c(rng)}, {c(rng), c(rng)}, {c(rng), c(rng)}};
+        DepthPlane keys = test::flatDepth(k(rng));
+        keys.kx = 1e-3 * (k(rng) - 0.5);  // sloped planes, bounded well inside [0.05, 1.05]
+        keys.ky = 1e-3 * (k(rng) - 0.5);
+        keys.keyMin = 0.0f;
+        keys.keyMax = 2.0f;
+        SetupTriangle st;
+        if (setupSnappedTriangle(v, keys, 300, 300, 0, i, st)) tris.push_back(st);
+    }
+    const VisibilityBuffer a = test::rasterizeAll(tris, 300, 300, 64);
+    for (int size : {8, 16, 40, 128, 512}) {
+        const VisibilityBuffer b = test::rasterizeAll(tris, 300, 300, size);
+        EXPECT_EQ(a.primId, b.primId) << "bin size " << size;
+        EXPECT_EQ(a.depthKey, b.depthKey) << "bin size " << size;
+    }
+}
+
+}  // namespace
+}  // namespace tessera

@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// vfloat_test_isa.cpp — tests simd/<isa>/vfloat*.h, compiled once per ISA: every op on this
+// TU's vfloatx against vfloat_n<kLanes> on edge and random inputs, bit for bit (fmadd and
+// rcp against their own contracts), plus the documented semantics spelled out.
+#include <sstream>
+
+#include "isa_test.h"
+
+namespace tessera::TESSERA_ISA_NS {
+namespace {
+
+constexpr float kNan = __builtin_nanf("");
+constexpr float kInf = __builtin_inff();
+
+uint32_t lane0Bits(vfloatx v) { return bitsOf(v[0]); }
+
+}  // namespace
+
+TESSERA_ISA_TEST(VFloat, Constants) {
+    const vfloatx zeros(zero), ones(one), steps(step), twos(2.5f);
+    const float x = -3.25f;
+    const vfloatx loaded = vfloatx::broadcast(&x);
+    for (int l = 0; l < kLanes; ++l) {
+        EXPECT_EQ(bitsOf(zeros[l]), 0u) << "lane " << l;   // +0, not -0
+        EXPECT_EQ(ones[l], 1.0f);
+        EXPECT_EQ(steps[l], float(l));
+        EXPECT_EQ(twos[l], 2.5f);
+        EXPECT_EQ(loaded[l], -3.25f);
+    }
+}
+
+TESSERA_ISA_TEST(VFloat, LoadsAndStores) {
+    alignas(64) float src[kLanes + 1], dst[kLanes + 1];
+    for (int l = 0; l <= kLanes; ++l) src[l] = float(l) * 1.5f - 2.0f;
+    store(dst, vfloatx::load(src));
+    for (int l = 0; l < kLanes; ++l) EXPECT_EQ(bitsOf(dst[l]), bitsOf(src[l]));
+    storeu(dst + 1, vfloatx::loadu(src + 1));
+    for (int l = 1; l <= kLanes; ++l) EXPECT_EQ(bitsOf(dst[l]), bitsOf(src[l]));
+
+    // Masked store: set lanes written, the others left exactly as they were.
+    expectSameAsScalar("store(mask, p, v)", [](auto t, size_t i) {
+        std::array<float, kLanes + 2> buffer;
+        buffer.fill(-7.0f);
+        store(t.ma(i), buffer.data() + 1, t.fa(i));
+        EXPECT_EQ(buffer.front(), -7.0f);   // no write before or after the vector
+        EXPECT_EQ(buffer.back(), -7.0f);
+        std::array<float, kLanes> lanes;
+        for (int l = 0; l < kLanes; ++l) lanes[l] = buffer[l + 1];
+        return lanes;
+    });
+}
+
+TESSERA_ISA_TEST(VFloat, Gather) {
+    expectSameAsScalar("gather", [](auto t, size_t i) {
+        return gather(inputs().floatTable, t.gatherIdx(i));
+    });
+    const vfloatx g = gather(inputs().floatTable, vintx(step) * 3);
+    for (int l = 0; l < kLanes; ++l) EXPECT_EQ(bitsOf(g[l]), bitsOf(inputs().floatTable[3 * l]));
+}
+
+TESSERA_ISA_TEST(VFloat, Arithmetic) {
+    const Match m = Match::NanAsNan;
+    expectSameAsScalar("a + b", [](auto t, size_t i) { return t.fa(i) + t.fb(i); }, m);
+    expectSameAsScalar("a - b", [](auto t, size_t i) { return t.fa(i) - t.fb(i); }, m);
+    expectSameAsScalar("a * b", [](auto t, size_t i) { return t.fa(i) * t.fb(i); }, m);
+    expectSameAsScalar("a / b", [](auto t, size_t i) { return t.fa(i) / t.fb(i); }, m);
+    expectSameAsScalar("a + 0.5f", [](auto t, size_t i) { return t.fa(i) + 0.5f; }, m);
+    expectSameAsScalar("2 * a", [](auto t, size_t i) { return 2.0f * t.fa(i); }, m);
+    expectSameAsScalar("sqrt", [](auto t, size_t i) { return sqrt(t.fa(i)); }, m);
+    expectSameAsScalar("floor", [](auto t, size_t i) { return floor(t.fa(i)); }, m);
+    expectSameAsScalar("round", [](auto t, size_t i) { return round(t.fa(i)); }, m);
+    expectSameAsScalar("+= -= *=", [](auto t, size_t i) {
+        auto x = t.fa(i);
+        x += t.fb(i);
+        x *= t.fc(i);
+        x -= t.fa(i);
+        return x;
+    }, m);
+    // Bit operations on the sign: exact, NaN payloads included.
+    expectSameAsScalar("-a", [](auto t, size_t i) { return -t.fa(i); });
+    expectSameAsScalar("abs", [](auto t, size_t i) { return abs(t.fa(i)); });
+    expectSameAsScalar("min", [](auto t, size_t i) { return min(t.fa(i), t.fb(i)); });
+    expectSameAsScalar("max", [](auto t, size_t i) { return max(t.fa(i), t.fb(i)); });
+}
+
+TESSERA_ISA_TEST(VFloat, Fmadd) {
+    if constexpr (simd::kFusedMultiplyAdd) {
+        // One rounding: lane for lane what the C library's fmaf gives.
+        const Inputs& in = inputs();
+        for (size_t i = 0; i < kInputs; i += kLanes) {
+            const vfloatx r = fmadd(vfloatx::load(&in.fa[i]), vfloatx::load(&in.fb[i]),
+                                    vfloatx::load(&in.fc[i]));
+            for (int l = 0; l < kLanes; ++l) {
+                const size_t k = i + size_t(l);
+                const float want = __builtin_fmaf(in.fa[k], in.fb[k], in.fc[k]);
+                if (isNan(bitsOf(want))) {
+                    EXPECT_TRUE(isNan(bitsOf(r[l])));
+                } else {
+                    ASSERT_EQ(bitsOf(r[l]), bitsOf(want)) << "fmadd at input " << k;
+                }
+            }
+        }
+    } else {
+        // Two roundings, as the scalar a * b + c.
+        expectSameAsScalar("fmadd", [](auto t, size_t i) {
+            return fmadd(t.fa(i), t.fb(i), t.fc(i));
+        }, Match::NanAsNan);
+    }
+}
+
+TESSERA_ISA_TEST(VFloat, RcpIsWithinItsContract) {
+    const Inputs& in = inputs();
+    for (size_t i = 0; i < kInputs; i += kLanes) {
+        const vfloatx r = rcp(vfloatx::load(&in.fa[i]));
+        for (int l = 0; l < kLanes; ++l) {
+            const double x = in.fa[i + size_t(l)];
+            if (!(__builtin_fabs(x) >= 0x1p-125 && __builtin_fabs(x) <= 0x1p125)) continue;
+            const double exact = 1.0 / x;
+            EXPECT_LE(__builtin_fabs((double(r[l]) - exact) / exact), 1.5 * 0x1p-12) << "rcp " << x;
+        }
+    }
+    const vfloatx special = rcp(vfloatx(kInf));
+    EXPECT_EQ(bitsOf(special[0]), 0u);
+    EXPECT_EQ(rcp(vfloatx(-0.0f))[0], -kInf);
+}
+
+TESSERA_ISA_TEST(VFloat, Conversions) {
+    expectSameAsScalar("toInt", [](auto t, size_t i) { return toInt(t.fa(i)); });
+    expectSameAsScalar("toIntRound", [](auto t, size_t i) { return toIntRound(t.fa(i)); });
+    expectSameAsScalar("asInt", [](auto t, size_t i) { return asInt(t.fa(i)); });
+    expectSameAsScalar("toFloat", [](auto t, size_t i) { return toFloat(t.ia(i)); });
+    expectSameAsScalar("asFloat", [](auto t, size_t i) { return asFloat(t.ia(i)); });
+}
+
+TESSERA_ISA_TEST(VFloat, ComparisonAndSelect) {
+    expectSameAsScalar("==", [](auto t, size_t i) { return t.fa(i) == t.fb(i); });
+    expectSameAsScalar("!=", [](auto t, size_t i) { return t.fa(i) != t.fb(i); });
+    expectSameAsScalar("<", [](auto t, size_t i) { return t.fa(i) < t.fb(i); });
+    expectSameAsScalar("<=", [](auto t, size_t i) { return t.fa(i) <= t.fb(i); });
+    expectSameAsScalar(">", [](auto t, size_t i) { return t.fa(i) > t.fb(i); });
+    expectSameAsScalar(">=", [](auto t, size_t i) { return t.fa(i) >= t.fb(i); });
+    expectSameAsScalar("movemask(a < b)", [](auto t, size_t i) {
+        return movemask(t.fa(i) < t.fb(i));
+    });
+    expectSameAsScalar("select", [](auto t, size_t i) {
+        return select(t.ma(i), t.fa(i), t.fb(i));
+    });
+}
+
+// The contract each ISA must meet, spelled out (the scalar types are the oracle above).
+TESSERA_ISA_TEST(VFloat, DocumentedSemantics) {
+    const vfloatx nan(kNan), pzero(0.0f), nzero(-0.0f), one1(1.0f);
+    // min/max: a < b ? a : b and a > b ? a : b, so the second operand on NaN and on ±0.
+    EXPECT_EQ(min(nan, one1)[0], 1.0f);
+    EXPECT_TRUE(isNan(lane0Bits(min(one1, nan))));
+    EXPECT_EQ(max(nan, one1)[0], 1.0f);
+    EXPECT_TRUE(isNan(lane0Bits(max(one1, nan))));
+    EXPECT_EQ(lane0Bits(min(nzero, pzero)), bitsOf(0.0f));
+    EXPECT_EQ(lane0Bits(min(pzero, nzero)), bitsOf(-0.0f));
+    EXPECT_EQ(lane0Bits(max(nzero, pzero)), bitsOf(0.0f));
+    EXPECT_EQ(lane0Bits(max(pzero, nzero)), bitsOf(-0.0f));
+    // Ordered compares: false with a NaN, except !=.
+    EXPECT_TRUE(none(nan == nan) && none(nan < one1) && none(nan >= one1));
+    EXPECT_TRUE(all(nan != nan));
+    EXPECT_TRUE(all(nzero == pzero));
+    // round: ties to even, keeps the sign of zero; floor toward -inf.
+    EXPECT_EQ(round(vfloatx(2.5f))[0], 2.0f);
+    EXPECT_EQ(round(vfloatx(3.5f))[0], 4.0f);
+    EXPECT_EQ(lane0Bits(round(vfloatx(-0.3f))), bitsOf(-0.0f));
+    EXPECT_EQ(floor(vfloatx(-0.5f))[0], -1.0f);
+    // toInt truncates; toIntRound rounds ties to even; NaN and out of range give INT32_MIN.
+    EXPECT_EQ(toInt(vfloatx(-1.9f))[0], -1);
+    EXPECT_EQ(toIntRound(vfloatx(-2.5f))[0], -2);
+    EXPECT_EQ(toInt(vfloatx(kNan))[0], INT32_MIN);
+    EXPECT_EQ(toInt(vfloatx(3e9f))[0], INT32_MIN);
+    EXPECT_EQ(toIntRound(vfloatx(-3e9f))[0], INT32_MIN);
+    EXPECT_EQ(toIntRound(vfloatx(kNan))[0], INT32_MIN);
+    EXPECT_EQ(toIntRound(vfloatx(kInf))[0], INT32_MIN);
+    EXPECT_EQ(toInt(vfloatx(-2147483648.0f))[0], INT32_MIN);
+    EXPECT_EQ(toInt(vfloatx(2147483520.0f))[0], 2147483520);
+    // toFloat rounds to nearest even; neg and abs touch only the sign bit.
+    EXPECT_EQ(toFloat(vintx(16777217))[0], 16777216.0f);
+    EXPECT_EQ(lane0Bits(-vfloatx(floatOf(0x7fc12345))), 0xffc12345u);
+    EXPECT_EQ(lane0Bits(abs(vfloatx(floatOf(0xffc12345)))), 0x7fc12345u);
+    // Denormals are kept (no FTZ/DAZ): the smallest one survives + 0.
+    EXPECT_EQ(lane0Bits(vfloatx(floatOf(1)) + pzero), 1u);
+    EXPECT_EQ(lane0Bits(sqrt(vfloatx(-1.0f))) & 0x7fc00000u, 0x7fc00000u);
+}
+
+TESSERA_ISA_TEST(VFloat, DebugPrinting) {
+    std::ostringstream got, want;
+    got << vfloatx(step);
+    want << RefFloat(step);
+    EXPECT_EQ(got.str(), want.str());
+    EXPECT_EQ(got.str().substr(0, 7), "<0, 1, ");
+}
+
+}  // namespace tessera::TESSERA_ISA_NS

@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// validate_command_test.cpp — tests tools/validate_command.cpp and compare_command.cpp
+// through the built binary (TESSERA_BINARY): `validate builtin:demo --json` passes with
+// sensible numbers; `compare` of the raster and raycast EXRs of `render` passes; a doctored
+// EXR with a planted block of wrong ids fails with exit code 1. Part of tessera_tools_tests.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "scene/image_io.h"
+
+namespace {
+
+struct Result {
+    int exitCode = -1;
+    std::string out;
+};
+
+// Runs `TESSERA_BINARY args`, capturing stdout (stderr goes to the test log).
+Result runTessera(const std::string& args) {
+    const std::string command = std::string("'") + TESSERA_BINARY + "' " + args;
+    Result r;
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return r;
+    std::array<char, 4096> buffer;
+    size_t n;
+    while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
+    const int status = pclose(pipe);
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+std::string tempPath(const std::string& name) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    return ::testing::TempDir() + "tessera_validate_" + info->name() + "_" + name;
+}
+
+class ValidateCommand : public ::testing::Test {
+protected:
+    void SetUp() override {
+        if (!std::filesystem::exists(TESSERA_BINARY)) GTEST_SKIP() << TESSERA_BINARY << " is not built";
+    }
+};
+
+TEST_F(ValidateCommand, DemoSceneValidatesAsJson) {
+    const std::string diff = tempPath("diff.png");
+    const Result r = runTessera("validate builtin:demo --width 320 --height 180 --json --diff '" + diff + "'");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["mode"], "geometry");
+    EXPECT_EQ(j["pixels"].get<uint64_t>(), 320u * 180u);
+    EXPECT_EQ(j["width"].get<int>(), 320);
+    EXPECT_EQ(j["unexplained"].get<uint64_t>(), 0u);
+    EXPECT_EQ(j["colourMismatches"].get<uint64_t>(), 0u);
+    EXPECT_TRUE(j["passed"].get<bool>());
+    EXPECT_GE(j["agreementOfCovered"].get<double>(), 0.995);
+    EXPECT_LE(j["agreementOfCovered"].get<double>(), 1.0);
+    // The demo camera sees the floor across the whole lower image: much is covered.
+    EXPECT_GT(j["coveredEither"].get<uint64_t>(), 320u * 180u / 3);
+    EXPECT_EQ(j["agree"].get<uint64_t>() + j["coverageOnly"].get<uint64_t>() +
+                  j["differentTriangle"].get<uint64_t>(),
+              j["pixels"].get<uint64_t>());
+    EXPECT_LT(j["maxUvError"].get<double>(), 1e-3);
+    EXPECT_LT(j["maxDepthRelError"].get<double>(), 1e-3);
+    EXPECT_NE(j["camera"].get<std::string>().find("--eye "), std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists(diff));
+}
+
+TEST_F(ValidateCommand, TextReportAndUsageErrors) {
+    const Result r = runTessera("validate builtin:cube --width 64 --height 48");
+    EXPECT_EQ(r.exitCode, 0) << r.out;
+    EXPECT_NE(r.out.find("unexplained mismatches"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("PASSED"), std::string::npos) << r.out;
+    EXPECT_EQ(runTessera("validate 2>/dev/null").exitCode, 2);
+    EXPECT_EQ(runTessera("compare only-one.exr 2>/dev/null").exitCode, 2);
+}
+
+TEST_F(ValidateCommand, CompareOfTheTwoBackendsPasses) {
+    const std::string a = tempPath("raster.exr"), b = tempPath("raycast.exr");
+    ASSERT_EQ(runTessera("render builtin:demo --width 240 --height 136 -q -o '" + a + "'").exitCode, 0);
+    ASSERT_EQ(runTessera("render builtin:demo --width 240 --height 136 -q --backend raycast -o '" + b + "'").exitCode, 0);
+    const Result r = runTessera("compare '" + a + "' '" + b + "' --json");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["mode"], "files");
+    EXPECT_EQ(j["pixels"].get<uint64_t>(), 240u * 136u);
+    EXPECT_EQ(j["unexplained"].get<uint64_t>(), 0u);
+    EXPECT_EQ(j["colourMismatches"].get<uint64_t>(), 0u);  // same shading on the same ids
+    EXPECT_GE(j["agreementOfCovered"].get<double>(), 0.99);
+    // A file compared with itself agrees everywhere.
+    const Result self = runTessera("compare '" + a + "' '" + a + "' --json");
+    ASSERT_EQ(self.exitCode, 0);
+    EXPECT_EQ(nlohmann::json::parse(self.out)["agree"].get<uint64_t>(), 240u * 136u);
+}
+
+TEST_F(ValidateCommand, CompareFailsOnAPlantedBlockOfWrongIds) {
+    const std::string a = tempPath("a.exr"), b = tempPath("b.exr");
+    ASSERT_EQ(runTessera("render builtin:cube --width 120 --height 68 -q -o '" + a + "'").exitCode, 0);
+    tessera::scene::ExrImage img = tessera::scene::readExr(a);
+    ASSERT_EQ(img.instId[0], 0xFFFFFFFFu);  // the framed cube leaves the corners empty
+    // 5x5 block of a made-up id in the background near the corner: its inner 3x3 has no
+    // other id among its neighbours in either image.
+    for (int y = 2; y < 7; ++y)
+        for (int x = 2; x < 7; ++x) {
+            img.instId[size_t(y) * 120 + size_t(x)] = 77;
+            img.primId[size_t(y) * 120 + size_t(x)] = 7;
+        }
+    tessera::scene::ImageLayers layers;
+    layers.width = img.width;
+    layers.height = img.height;
+    layers.rgba = img.rgba.data();
+    layers.z = img.z.data();
+    layers.instId = img.instId.data();
+    layers.primId = img.primId.data();
+    tessera::scene::writeExr(b, layers);
+    const Result r = runTessera("compare '" + a + "' '" + b + "' --json");
+    EXPECT_EQ(r.exitCode, 1) << r.out;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["unexplained"].get<uint64_t>(), 9u);
+    EXPECT_FALSE(j["passed"].get<bool>());
+}
+
+}  // namespace

@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// cli.cpp — argument parsing for the subcommands (cli.h).
+#include "tools/cli.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include "scene/gltf_loader.h"
+#include "scene/procedural.h"
+#include "simd/isa.h"
+
+namespace tessera::tools {
+
+namespace {
+
+double parseNumber(const std::string& flag, const std::string& text) {
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || std::isnan(v))
+        throw UsageError(flag + ": expected a number, got '" + text + "'");
+    return v;
+}
+
+int parseInt(const std::string& flag, const std::string& text, int lo, int hi) {
+    const double v = parseNumber(flag, text);
+    if (v != std::floor(v) || v < lo || v > hi)
+        throw UsageError(flag + ": expected an integer in " + std::to_string(lo) + ".." +
+                         std::to_string(hi) + ", got '" + text + "'");
+    return int(v);
+}
+
+glm::dvec3 parseVec3(const std::string& flag, const std::string& text) {
+    std::stringstream ss(text);
+    std::string part;
+    std::vector<double> v;
+    while (std::getline(ss, part, ',')) v.push_back(parseNumber(flag, part));
+    if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+        throw UsageError(flag + ": expected x,y,z with three finite numbers, got '" + text + "'");
+    return {v[0], v[1], v[2]};
+}
+
+}  // namespace
+
+CommonOptions parseCommonOptions(int argc, char** argv, int first) {
+    CommonOptions o;
+    for (int i = first; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= argc) throw UsageError(a + ": missing value");
+            return argv[++i];
+        };
+        if (a == "-o" || a == "--output") o.output = value();
+        else if (a == "--width") o.width = parseInt(a, value(), 1, kMaxImageSize);
+        else if (a == "--height") o.height = parseInt(a, value(), 1, kMaxImageSize);
+        else if (a == "--eye") o.camera.eye = parseVec3(a, value());
+        else if (a == "--target") o.camera.target = parseVec3(a, value());
+        else if (a == "--up") o.camera.up = parseVec3(a, value());
+        else if (a == "--yfov") o.camera.yfovDeg = parseNumber(a, value());
+        else if (a == "--znear") o.camera.znear = parseNumber(a, value());
+        else if (a == "--zfar") o.camera.zfar = parseNumber(a, value());
+        else if (a == "--ymag") o.camera.ymag = parseNumber(a, value());
+        else if (a == "--ortho") o.camera.orthographic = true;
+        else if (a == "--camera") o.camera.cameraIndex = parseInt(a, value(), 0, 1 << 30);
+        else if (a == "--threads") o.render.threads = parseInt(a, value(), 0, 1024);
+        else if (a == "--bin-size") o.render.binSize = parseInt(a, value(), kTileSize, 4096);
+        else if (a == "--isa") o.isa = value();
+        else if (a == "--backend") o.backend = value();
+        else if (a == "--diff") o.diffPath = value();
+        else if (a == "--frames") o.frames = parseInt(a, value(), 1, 100000);
+        else if (a == "--normals") o.render.normalLayer = true;
+        else if (a == "--albedo") o.render.albedoLayer = true;
+        else if (a == "--aovs") o.render.normalLayer = o.render.albedoLayer = true;
+        else if (a == "--quiet" || a == "-q") o.quiet = true;
+        else if (a == "--json") {
+            o.json = true;
+            if (i + 1 < argc && argv[i + 1][0] != '-') o.jsonPath = argv[++i];
+        } else if (!a.empty() && a[0] == '-' && a != "-")
+            throw UsageError("unknown option '" + a + "'");
+        else o.scenes.push_back(a);
+    }
+    if (o.render.binSize % kTileSize != 0)
+        throw UsageError("--bin-size: must be a multiple of " + std::to_string(kTileSize));
+    if (o.isa) {
+        o.render.isa = parseIsa(*o.isa);
+        if (!o.render.isa) throw UsageError("--isa: expected scalar, sse41, avx2 or avx512, got '" + *o.isa + "'");
+    }
+    if (o.backend != "raster" && o.backend != "raycast")
+        throw UsageError("--backend: expected raster or raycast, got '" + o.backend + "'");
+    return o;
+}
+
+scene::Scene loadSceneArgument(const std::string& argument) {
+    if (argument.rfind("builtin:", 0) == 0) return scene::makeBuiltinScene(argument.substr(8));
+    return scene::loadGltf(argument);
+}
+
+CameraSetup cameraFor(const scene::Scene& scene, const CommonOptions& options) {
+    std::vector<std::string> warnings;
+    CameraSetup cam = resolveCamera(scene, options.camera, options.width, options.height, &warnings);
+    for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
+    return cam;
+}
+
+}  // namespace tessera::tools

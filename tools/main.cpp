@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// main.cpp — the `tessera` command: dispatches to the subcommands of commands.h and turns
+// every error into one clear line on stderr and a non-zero exit code.
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "tools/cli.h"
+#include "tools/commands.h"
+
+namespace {
+
+const char* kUsage =
+    "usage: tessera <command> [options]\n"
+    "  render   [SCENE] -o OUT.{exr,png,ppm} [--width W --height H] [camera flags]\n"
+    "           [--backend raster|raycast] [--threads N] [--isa NAME] [--bin-size PX] [--aovs]\n"
+    "  validate SCENE [camera flags] [--width W --height H] [--diff OUT.png] [--json]\n"
+    "  compare  A.exr B.exr [--diff OUT.png] [--json]\n"
+    "  info     SCENE\n"
+    "  bench    SCENE... [--frames N] [--threads N] [--json OUT] [camera flags]\n"
+    "SCENE is a .gltf/.glb file or builtin:NAME (demo, cube, sphere:N, heightfield:N, fan:N, grid:N).\n"
+    "camera flags: --eye x,y,z --target x,y,z --up x,y,z --yfov DEG --znear N --zfar F\n"
+    "              --camera N --ortho --ymag M\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace tessera::tools;
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+        std::cout << kUsage;
+        return argc < 2 ? 2 : 0;
+    }
+    const std::string command = argv[1];
+    try {
+        if (command == "render") return renderCommand(argc - 2, argv + 2);
+        if (command == "info") return infoCommand(argc - 2, argv + 2);
+        if (command == "validate") return validateCommand(argc - 2, argv + 2);
+        if (command == "compare") return compareCommand(argc - 2, argv + 2);
+        if (command == "bench") return benchCommand(argc - 2, argv + 2);
+        std::cerr << "tessera: unknown command '" << command << "'\n" << kUsage;
+        return 2;
+    } catch (const UsageError& e) {
+        std::cerr << "tessera " << command << ": " << e.what() << "\n" << kUsage;
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "tessera " << command << ": " << e.what() << "\n";
+        return 2;
+    }
+}
