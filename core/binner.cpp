@@ -5,7 +5,7 @@
 
 #include <algorithm>
 
-#include <tbb/parallel_for.h>
+#include "core/scheduler.h"
 
 namespace tessera {
 
@@ -46,7 +46,7 @@ void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first
 }
 
 void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
-    tbb::parallel_for(size_t(0), grid.binCount(), [&](size_t bin) {
+    parallelFor(size_t(0), grid.binCount(), [&](size_t bin) {
         std::vector<const SetupTriangle*>& dst = grid.lists[bin];
         size_t total = dst.size();
         for (const ThreadBinLists& c : chunks)

@@ -4,6 +4,7 @@
 // Any worker thread; pure per-triangle functions.
 #include "core/clip.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/types.h"
@@ -20,6 +21,7 @@ ClipPlanes makeClipPlanes(double znear, double zfar, int width, int height) {
     // y_w = (1 - y/w)/2 * H within [-G, G] while y/w lies in [1 - 2G/H, 1 + 2G/H].
     p.guardYPlus = 1.0 + 2.0 * kGuardBandPx / height;
     p.guardYMinus = 1.0 - 2.0 * kGuardBandPx / height;
+    p.coordinateLimit = 2.0 * kMaxCoordinatePx / std::max(width, height);
     return p;
 }
 
@@ -40,16 +42,13 @@ double planeDistance(const glm::dvec4& v, int plane, const ClipPlanes& p) {
     }
 }
 
-bool lexLess(const glm::dvec4& a, const glm::dvec4& b) {
-    if (a.x != b.x) return a.x < b.x;
-    if (a.y != b.y) return a.y < b.y;
-    if (a.z != b.z) return a.z < b.z;
-    return a.w < b.w;
-}
-
-// The crossing of edge (a, b) with a plane, from the endpoints in canonical order.
+// The crossing of edge (a, b) with a plane, interpolated from the endpoint INSIDE the
+// plane. That order is canonical (inside or outside belongs to the point, not to the
+// triangle), so two triangles sharing the edge get bit-identical vertices; and starting
+// from the inside point keeps the result exact when the outside one is astronomically far
+// (from the far end, t rounds to 1 and the new vertex collapses onto the near one).
 glm::dvec4 intersect(glm::dvec4 a, glm::dvec4 b, int plane, const ClipPlanes& p) {
-    if (lexLess(b, a)) std::swap(a, b);
+    if (planeDistance(a, plane, p) < 0.0) std::swap(a, b);
     const double da = planeDistance(a, plane, p);
     const double db = planeDistance(b, plane, p);
     const double t = da / (da - db);
@@ -78,6 +77,9 @@ uint32_t clipOutcode(const glm::vec4& v, const ClipPlanes& planes) {
     for (int plane = kGuardRight; plane <= kGuardBottom; ++plane)
         if (planeDistance(d, plane, planes) < 0.0) code |= kOutGuard;
     if (!(v.w > 0.0f)) code |= kOutUnsnappable;
+    // Window distance from the centre, in pixels: |x / w| * max(W, H) / 2 (approximately).
+    if (v.w > 0.0f && std::max(std::fabs(d.x), std::fabs(d.y)) > planes.coordinateLimit * d.w)
+        code |= kOutBeyondLimit;
     return code;
 }
 

@@ -20,6 +20,7 @@ struct ClipPlanes {
     double guardX = 0.0;     // x/w range that keeps window x inside +-kGuardBandPx
     double guardXMinus = 0.0;
     double guardYPlus = 0.0, guardYMinus = 0.0;
+    double coordinateLimit = 0.0;  // |x/w|, |y/w| beyond which a vertex is refused
 };
 ClipPlanes makeClipPlanes(double znear, double zfar, int width, int height);
 
@@ -37,6 +38,7 @@ enum ClipOutcode : uint32_t {
     kOutNear = 16, kOutFar = 32,                               // Z < znear, Z > zfar
     kOutGuard = 64,                                            // beyond the guard band
     kOutUnsnappable = 128,                                     // w <= 0 or not finite
+    kOutBeyondLimit = 256,                                     // beyond kMaxCoordinatePx
     kRejectMask = kOutRight | kOutLeft | kOutTop | kOutBottom | kOutNear | kOutFar,
     kClipMask = kOutNear | kOutFar | kOutGuard | kOutUnsnappable,
 };
@@ -51,7 +53,7 @@ struct ClipPolygon {
 
 /// Classifies and, when needed, clips the triangle (c0, c1, c2). New vertices on an edge
 /// are interpolated in double from the edge's endpoints taken in a canonical order (the
-/// lexicographically smaller clip-space point first), so two triangles sharing an edge get
+/// endpoint inside the plane first), so two triangles sharing an edge get
 /// bit-identical new vertices and stay watertight. Vertex order (and so orientation) is
 /// preserved.
 ClipResult clipTriangle(const glm::vec4& c0, const glm::vec4& c1, const glm::vec4& c2,

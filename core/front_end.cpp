@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include <tbb/parallel_for.h>
+#include "core/scheduler.h"
 
 #include "core/clip.h"
 #include "core/facing.h"
@@ -24,6 +24,11 @@ struct Chunk {
     std::vector<SetupTriangle>& out;
     FrontEndStats stats;
 };
+
+inline bool farEdgeMayCrossView(uint32_t a, uint32_t b) {
+    constexpr uint32_t kSides = kOutRight | kOutLeft | kOutTop | kOutBottom;
+    return (a & b & kOutBeyondLimit) && !(a & b & kSides);
+}
 
 // Stage 2 + 3 for one chunk of one draw's triangles.
 void processChunk(const scene::Scene& scene, const FrameGeometry& g, const ClipPlanes& planes,
@@ -44,6 +49,13 @@ void processChunk(const scene::Scene& scene, const FrameGeometry& g, const ClipP
         // Trivial reject: all three vertices beyond the same frustum plane.
         const uint32_t o0 = outcode[idx[0]], o1 = outcode[idx[1]], o2 = outcode[idx[2]];
         if (o0 & o1 & o2 & kRejectMask) continue;
+        // An edge between two vertices beyond the exactness limit of clipping (types.h) is
+        // known only to ~2^-53 of its length: if it may cross the view (its ends are not
+        // beyond one common side), the triangle is refused and counted, never drawn wrong.
+        if (farEdgeMayCrossView(o0, o1) || farEdgeMayCrossView(o1, o2) || farEdgeMayCrossView(o2, o0)) {
+            ++chunk.stats.refusedBeyondLimit;
+            continue;
+        }
         // Culling uses the facing of the whole original triangle (facing.h).
         const Facing facing = Facing(g.facing[chunk.draw][t]);
         if (facing == Facing::Degenerate) continue;
@@ -121,7 +133,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
     grid.reset(g.camera.width, g.camera.height, binSize);
 
     // Stages 2-4 per chunk, in parallel; each chunk bins into its own lists.
-    tbb::parallel_for(size_t(0), chunks.size(), [&](size_t i) {
+    parallelFor(size_t(0), chunks.size(), [&](size_t i) {
         processChunk(scene, g, planes, chunks[i]);
         ThreadBinLists& bins = scratch.bins[i];
         for (auto& list : bins.lists) list.clear();
@@ -136,6 +148,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
             stats->trianglesIn += c.stats.trianglesIn;
             stats->culledBackFace += c.stats.culledBackFace;
             stats->clipped += c.stats.clipped;
+            stats->refusedBeyondLimit += c.stats.refusedBeyondLimit;
             stats->setupTriangles += c.out.size();
         }
         for (const auto& l : grid.lists) stats->binEntries += l.size();

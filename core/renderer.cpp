@@ -9,8 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
+#include "core/scheduler.h"
 
 #include "core/raster.h"
 #include "core/shade.h"
@@ -24,17 +23,18 @@ double msSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::unique_ptr<tbb::global_control> threadCap(int threads) {
-    if (threads <= 0) return nullptr;
-    return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                 size_t(threads));
-}
 
 void checkSize(int width, int height) {
     if (width <= 0 || height <= 0 || width > kMaxImageSize || height > kMaxImageSize)
         throw std::invalid_argument("image size " + std::to_string(width) + "x" +
                                     std::to_string(height) + " is outside 1.." +
                                     std::to_string(kMaxImageSize) + " per side");
+}
+
+// Each worker thread's raster scratch, reused across bins and frames.
+RasterScratch& rasterScratch() {
+    thread_local RasterScratch scratch;
+    return scratch;
 }
 
 }  // namespace
@@ -58,12 +58,12 @@ void Renderer::rasterize(const CameraSetup& camera, VisibilityBuffer& vb, FrameS
 void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameTargets* targets,
                          FrameStats* stats) {
     checkSize(camera.width, camera.height);
-    const auto cap = threadCap(options_.threads);
+    const ThreadCap cap(options_.threads);
     const auto t0 = std::chrono::steady_clock::now();
     FrameStats local;
 
     transformVertices(scene_, camera, geometry_);
-    if (targets) buildShadeData(scene_, geometry_, shadeData_);
+    if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise);
     local.transformMs = msSince(t0);
 
     const auto t1 = std::chrono::steady_clock::now();
@@ -73,9 +73,9 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     const auto t2 = std::chrono::steady_clock::now();
     vb.resize(camera.width, camera.height);
     if (targets) targets->resize(camera.width, camera.height, options_.normalLayer, options_.albedoLayer);
-    tbb::parallel_for(size_t(0), grid_.binCount(), [&](size_t bin) {
+    parallelFor(size_t(0), grid_.binCount(), [&](size_t bin) {
         // Raster (the kernel clears the bin itself), then shade the bin while it is hot.
-        rasterBin(*kernels_, grid_, bin, vb, scratch_.local());
+        rasterBin(*kernels_, grid_, bin, vb, rasterScratch());
         if (targets)
             shadeRectKernel(*kernels_, shadeData_.frame, vb,
                             grid_.binRect(int(bin % size_t(grid_.binsX)), int(bin / size_t(grid_.binsX))),
@@ -94,7 +94,7 @@ void shadeFrame(const scene::Scene& scene, const FrameGeometry& geometry,
     buildShadeData(scene, geometry, data);
     BinGrid grid;
     grid.reset(vb.width, vb.height, binSize);
-    tbb::parallel_for(size_t(0), grid.binCount(), [&](size_t bin) {
+    parallelFor(size_t(0), grid.binCount(), [&](size_t bin) {
         shadeRectKernel(kernels, data.frame, vb,
                         grid.binRect(int(bin % size_t(grid.binsX)), int(bin / size_t(grid.binsX))), targets);
     });

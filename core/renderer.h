@@ -18,8 +18,6 @@
 #include "core/vertex_stage.h"
 #include "scene/scene.h"
 
-#include <tbb/enumerable_thread_specific.h>
-
 namespace tessera {
 
 struct RenderOptions {
@@ -28,6 +26,8 @@ struct RenderOptions {
     bool normalLayer = false;        // write N.X/N.Y/N.Z
     bool albedoLayer = false;        // write albedo.R/G/B
     std::optional<Isa> isa;          // force a kernel ISA (else TESSERA_ISA, else the best)
+    bool specialise = true;          // shade with the kernel for just the streams used
+                                     // (false: the generic kernel, to measure the saving)
 };
 
 /// Wall-clock milliseconds per stage of the last frame, and counters.
@@ -65,7 +65,6 @@ private:
     BinGrid grid_;
     const KernelTable* kernels_;
     ShadeData shadeData_;
-    tbb::enumerable_thread_specific<RasterScratch> scratch_;
 };
 
 /// Shades a whole visibility buffer (e.g. one filled by the ray caster), bin by bin on the

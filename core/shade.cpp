@@ -60,7 +60,8 @@ glm::vec3 lightContribution(const FrameLight& light, const glm::vec3& p, const g
         scale *= t * t;
     }
     if (scale == 0.0f) return glm::vec3(0.0f);
-    return blinnPhongLight(n, toLight, toEye, light.radiance * scale, r);
+    // Clamp: an infinite radiance times a zero cosine would be NaN, and the pixel black.
+    return blinnPhongLight(n, toLight, toEye, glm::min(light.radiance * scale, glm::vec3(FLT_MAX)), r);
 }
 
 }  // namespace

@@ -71,6 +71,12 @@ struct ShadeFrame {
     float forward[3];                                // camera forward, world
     ShadeScalarFn scalarShade;
     const void* scalarContext;
+    // What the frame needs ("model only what a scene requires"): the kernel is compiled
+    // for each combination and picks the one that skips every stream no draw uses.
+    bool anyColors;        // some draw has COLOR_0
+    bool anyNormals;       // some draw has NORMAL
+    bool anyScalarPath;    // some draw is textured (shaded by the scalar reference)
+    bool anyDoubleSided;   // some draw is double-sided (needs the facing table)
 };
 
 /// One bin's shading job: VB in, frame targets out, both row-major.

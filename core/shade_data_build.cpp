@@ -3,7 +3,7 @@
 // shade_data_build.cpp — flattens one frame's shading inputs (shade_data_build.h).
 #include "core/shade_data_build.h"
 
-#include <tbb/parallel_for.h>
+#include "core/scheduler.h"
 
 #include "core/shade.h"
 #include "scene/material.h"
@@ -46,7 +46,7 @@ ShadeMaterial flatMaterial(const scene::Material& m) {
 
 }  // namespace
 
-void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data) {
+void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise) {
     const size_t drawCount = scene.draws.size();
     data.draws.resize(drawCount);
     data.materials.clear();
@@ -56,6 +56,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     const uint32_t defaultMaterial = uint32_t(scene.materials.size());
 
     size_t vertices = 0, indices = 0, triangles = 0;
+    uint32_t allFlags = 0;
     for (size_t d = 0; d < drawCount; ++d) {
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
@@ -68,17 +69,24 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         sd.flags = (draw.mirrored ? kDrawMirrored : 0u) | (prim.normals.empty() ? 0u : kDrawHasNormals) |
                    (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? kDrawScalarPath : 0u) |
                    (mat.doubleSided ? kDrawDoubleSided : 0u);
+        allFlags |= sd.flags;
         vertices += prim.positions.size();
         indices += prim.indices.size();
         triangles += prim.triangleCount();
     }
-    for (auto* v : {&data.clipX, &data.clipY, &data.clipW, &data.eyeX, &data.eyeY, &data.eyeZ,
-                    &data.normalX, &data.normalY, &data.normalZ, &data.colorR, &data.colorG, &data.colorB})
+    const bool anyNormals = !specialise || (allFlags & kDrawHasNormals);
+    const bool anyColors = !specialise || (allFlags & kDrawHasColors);
+    // Streams no draw uses stay one element long (masked lanes gather index 0).
+    for (auto* v : {&data.clipX, &data.clipY, &data.clipW, &data.eyeX, &data.eyeY, &data.eyeZ})
         v->resize(std::max<size_t>(vertices, 1));
+    for (auto* v : {&data.normalX, &data.normalY, &data.normalZ})
+        v->resize(anyNormals ? std::max<size_t>(vertices, 1) : 1, 0.0f);
+    for (auto* v : {&data.colorR, &data.colorG, &data.colorB})
+        v->resize(anyColors ? std::max<size_t>(vertices, 1) : 1, 1.0f);
     data.indices.resize(indices);
     data.facing.resize(triangles);
 
-    tbb::parallel_for(size_t(0), drawCount, [&](size_t d) {
+    parallelFor(size_t(0), drawCount, [&](size_t d) {
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         const ShadeDraw& sd = data.draws[d];
@@ -90,14 +98,22 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
             data.eyeX[o] = g.posEye[d][i].x;
             data.eyeY[o] = g.posEye[d][i].y;
             data.eyeZ[o] = g.posEye[d][i].z;
-            const bool hasN = i < g.normalWorld[d].size(), hasC = i < prim.colors.size();
-            data.normalX[o] = hasN ? g.normalWorld[d][i].x : 0.0f;
-            data.normalY[o] = hasN ? g.normalWorld[d][i].y : 0.0f;
-            data.normalZ[o] = hasN ? g.normalWorld[d][i].z : 0.0f;
-            data.colorR[o] = hasC ? prim.colors[i].r : 1.0f;
-            data.colorG[o] = hasC ? prim.colors[i].g : 1.0f;
-            data.colorB[o] = hasC ? prim.colors[i].b : 1.0f;
         }
+        // Only the streams this draw has are copied.
+        if (anyNormals)
+            for (size_t i = 0; i < prim.positions.size(); ++i) {
+                const bool hasN = i < g.normalWorld[d].size();
+                data.normalX[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].x : 0.0f;
+                data.normalY[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].y : 0.0f;
+                data.normalZ[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].z : 0.0f;
+            }
+        if (anyColors)
+            for (size_t i = 0; i < prim.positions.size(); ++i) {
+                const bool hasC = i < prim.colors.size();
+                data.colorR[sd.vertexBase + i] = hasC ? prim.colors[i].r : 1.0f;
+                data.colorG[sd.vertexBase + i] = hasC ? prim.colors[i].g : 1.0f;
+                data.colorB[sd.vertexBase + i] = hasC ? prim.colors[i].b : 1.0f;
+            }
         std::copy(prim.indices.begin(), prim.indices.end(), data.indices.begin() + sd.indexBase);
         for (size_t t = 0; t < g.facing[d].size(); ++t) data.facing[sd.triangleBase + t] = g.facing[d][t];
     });
@@ -145,6 +161,10 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     for (int k = 0; k < 3; ++k) f.forward[k] = g.forward[k];
     f.scalarShade = &scalarShade;
     f.scalarContext = &data.scalarContext;
+    f.anyColors = anyColors;
+    f.anyNormals = anyNormals;
+    f.anyScalarPath = !specialise || (allFlags & kDrawScalarPath);
+    f.anyDoubleSided = !specialise || (allFlags & kDrawDoubleSided);
 }
 
 }  // namespace tessera

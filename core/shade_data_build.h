@@ -32,6 +32,9 @@ struct ShadeData {
 };
 
 /// Fills `data` for this frame. `data.frame` points into `data` afterwards: don't copy it.
-void buildShadeData(const scene::Scene& scene, const FrameGeometry& geometry, ShadeData& data);
+/// `specialise` = false sets every any* flag (the generic kernel), to measure what the
+/// specialisation saves.
+void buildShadeData(const scene::Scene& scene, const FrameGeometry& geometry, ShadeData& data,
+                    bool specialise = true);
 
 }  // namespace tessera

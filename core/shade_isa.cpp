@@ -102,9 +102,10 @@ TESSERA_FORCEINLINE vfloatx finiteOrClamped(vfloatx v) {
     return select(v < vfloatx(-kMax), vfloatx(-kMax), v);
 }
 
-}  // namespace
-
-void shadeBin(const ShadeBinJob& job) {
+// One kernel body, compiled for every combination of the streams a frame needs: a frame
+// without vertex colours never gathers them, without normals never gathers normals, etc.
+template <bool kColors, bool kNormals, bool kScalarPath, bool kDoubleSided>
+void shadeBinT(const ShadeBinJob& job) {
     const ShadeFrame& f = *job.frame;
     const vintx laneStep(step);
     const int32_t* drawWords = reinterpret_cast<const int32_t*>(f.draws);
@@ -176,36 +177,45 @@ void shadeBin(const ShadeBinJob& job) {
 
                 // Shading normal: interpolated unit vertex normals when all three are usable,
                 // else the face normal (towards the front side); double-sided back faces flip.
-                const vmaskx hasNormals = (flags & vintx(kDrawHasNormals)) != vintx(0);
-                const vintx nv0 = select(hasNormals, v0, vintx(0)), nv1 = select(hasNormals, v1, vintx(0)),
-                            nv2 = select(hasNormals, v2, vintx(0));
-                const vec3x n0 = gather3(f.normalX, f.normalY, f.normalZ, nv0);
-                const vec3x n1 = gather3(f.normalX, f.normalY, f.normalZ, nv1);
-                const vec3x n2 = gather3(f.normalX, f.normalY, f.normalZ, nv2);
                 auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
-                vec3x nInterp = n0 * b0 + n1 * b1 + n2 * b2;
-                const vmaskx useInterp = hasNormals & usable(n0) & usable(n1) & usable(n2) & usable(nInterp);
+                vec3x nInterp{vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)};
+                vmaskx useInterp(false);
+                if constexpr (kNormals) {
+                    const vmaskx hasNormals = (flags & vintx(kDrawHasNormals)) != vintx(0);
+                    const vintx nv0 = select(hasNormals, v0, vintx(0)), nv1 = select(hasNormals, v1, vintx(0)),
+                                nv2 = select(hasNormals, v2, vintx(0));
+                    const vec3x n0 = gather3(f.normalX, f.normalY, f.normalZ, nv0);
+                    const vec3x n1 = gather3(f.normalX, f.normalY, f.normalZ, nv1);
+                    const vec3x n2 = gather3(f.normalX, f.normalY, f.normalZ, nv2);
+                    nInterp = n0 * b0 + n1 * b1 + n2 * b2;
+                    useInterp = hasNormals & usable(n0) & usable(n1) & usable(n2) & usable(nInterp);
+                }
                 vec3x face = cross(p1 - p0, p2 - p0);
                 const vmaskx mirrored = (flags & vintx(kDrawMirrored)) != vintx(0);
                 face = select3(mirrored, vec3x{-face.x, -face.y, -face.z}, face);
                 face = select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
                 vec3x nrm = select3(useInterp, nInterp, face);
                 nrm = nrm / sqrt(dot(nrm, nrm));
-                const vintx facing = gather(f.facing, triBase + prim);
-                const vmaskx back = facing == vintx(1);  // Facing::Back
-                const vmaskx flip = back & ((flags & vintx(kDrawDoubleSided)) != vintx(0));
-                nrm = select3(flip, vec3x{-nrm.x, -nrm.y, -nrm.z}, nrm);
+                if constexpr (kDoubleSided) {
+                    const vintx facing = gather(f.facing, triBase + prim);
+                    const vmaskx back = facing == vintx(1);  // Facing::Back
+                    const vmaskx flip = back & ((flags & vintx(kDrawDoubleSided)) != vintx(0));
+                    nrm = select3(flip, vec3x{-nrm.x, -nrm.y, -nrm.z}, nrm);
+                }
                 const vfloatx nLen = sqrt(dot(nrm, nrm));
 
                 // Material terms, with COLOR_0 applied per pixel.
                 const MaterialLanes m = gatherMaterial(f.materials, material);
-                const vmaskx hasColors = (flags & vintx(kDrawHasColors)) != vintx(0);
-                const vintx cv0 = select(hasColors, v0, vintx(0)), cv1 = select(hasColors, v1, vintx(0)),
-                            cv2 = select(hasColors, v2, vintx(0));
-                vec3x color = gather3(f.colorR, f.colorG, f.colorB, cv0) * b0 +
-                              gather3(f.colorR, f.colorG, f.colorB, cv1) * b1 +
-                              gather3(f.colorR, f.colorG, f.colorB, cv2) * b2;
-                color = select3(hasColors, color, vec3x{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)});
+                vec3x color{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
+                if constexpr (kColors) {
+                    const vmaskx hasColors = (flags & vintx(kDrawHasColors)) != vintx(0);
+                    const vintx cv0 = select(hasColors, v0, vintx(0)), cv1 = select(hasColors, v1, vintx(0)),
+                                cv2 = select(hasColors, v2, vintx(0));
+                    const vec3x c = gather3(f.colorR, f.colorG, f.colorB, cv0) * b0 +
+                                    gather3(f.colorR, f.colorG, f.colorB, cv1) * b1 +
+                                    gather3(f.colorR, f.colorG, f.colorB, cv2) * b2;
+                    color = select3(hasColors, c, color);
+                }
                 const vec3x rDiffuse{m.diffuse.x * color.x, m.diffuse.y * color.y, m.diffuse.z * color.z};
                 const vec3x rAmbient{m.ambient.x * color.x, m.ambient.y * color.y, m.ambient.z * color.z};
                 const vec3x rSpecular{m.specular0 + m.specular1.x * color.x, m.specular0 + m.specular1.y * color.y,
@@ -240,7 +250,10 @@ void shadeBin(const ShadeBinJob& job) {
                         const vfloatx t = clamp01((cosTheta - vfloatx(L.cosOuter)) / vfloatx(span));
                         scale = scale * (t * t);
                     }
+                    // Clamp: infinite radiance times a zero cosine would be NaN (a black pixel).
                     radiance = radiance * scale;
+                    radiance = {min(radiance.x, vfloatx(3.40282347e38f)), min(radiance.y, vfloatx(3.40282347e38f)),
+                                min(radiance.z, vfloatx(3.40282347e38f))};
                     rgb = rgb + blinnPhong(nrm, nLen, toLight, d, toEye, eLen, radiance, rDiffuse, rSpecular,
                                            m.exponent, lit & (scale != vfloatx(0.0f)));
                 }
@@ -255,7 +268,8 @@ void shadeBin(const ShadeBinJob& job) {
                 storeu(out[8], select(covered, rDiffuse.y, vfloatx(0.0f)));
                 storeu(out[9], select(covered, rDiffuse.z, vfloatx(0.0f)));
                 // Lanes of textured materials: the scalar reference, per lane.
-                const uint32_t scalarLanes = movemask(covered & ((flags & vintx(kDrawScalarPath)) != vintx(0)));
+                const uint32_t scalarLanes =
+                    kScalarPath ? movemask(covered & ((flags & vintx(kDrawScalarPath)) != vintx(0))) : 0u;
                 for (int i = 0; i < kLanes; ++i)
                     if (scalarLanes >> i & 1) {
                         float rgbS[3], nS[3], aS[3];
@@ -278,6 +292,32 @@ void shadeBin(const ShadeBinJob& job) {
                     for (int c = 0; c < 3; ++c) job.albedo[p * 3 + size_t(c)] = out[7 + c][i];
             }
         }
+    }
+}
+
+}  // namespace
+
+void shadeBin(const ShadeBinJob& job) {
+    const ShadeFrame& f = *job.frame;
+    const int key = (f.anyColors ? 1 : 0) | (f.anyNormals ? 2 : 0) | (f.anyScalarPath ? 4 : 0) |
+                    (f.anyDoubleSided ? 8 : 0);
+    switch (key) {
+        case 0: return shadeBinT<false, false, false, false>(job);
+        case 1: return shadeBinT<true, false, false, false>(job);
+        case 2: return shadeBinT<false, true, false, false>(job);
+        case 3: return shadeBinT<true, true, false, false>(job);
+        case 4: return shadeBinT<false, false, true, false>(job);
+        case 5: return shadeBinT<true, false, true, false>(job);
+        case 6: return shadeBinT<false, true, true, false>(job);
+        case 7: return shadeBinT<true, true, true, false>(job);
+        case 8: return shadeBinT<false, false, false, true>(job);
+        case 9: return shadeBinT<true, false, false, true>(job);
+        case 10: return shadeBinT<false, true, false, true>(job);
+        case 11: return shadeBinT<true, true, false, true>(job);
+        case 12: return shadeBinT<false, false, true, true>(job);
+        case 13: return shadeBinT<true, false, true, true>(job);
+        case 14: return shadeBinT<false, true, true, true>(job);
+        default: return shadeBinT<true, true, true, true>(job);
     }
 }
 

@@ -24,6 +24,13 @@ inline constexpr double kGuardBandPx = 2097152.0;   // 2^21 pixels
 // vertices that clipping puts exactly on the guard band.
 inline constexpr double kSnapLimitPx = 4194304.0;   // 2^22 pixels
 
+// Vertices (in front of the eye) farther than this from the window origin are beyond what
+// double-precision clipping keeps exact (it loses ~2^-53 of the distance): a triangle with
+// an edge between two such vertices that may cross the view is refused, counted and
+// reported, never drawn wrong. Coverage is tested exact up to 2^50 px (1.1e15); errors
+// appear from 2^56 px; the cut sits between, at 2^52 px (4.5e15).
+inline constexpr double kMaxCoordinatePx = 4503599627370496.0;  // 2^52 pixels
+
 inline constexpr int kMaxImageSize = 65536;  // pixels per image side (tiles, bins, int32 math)
 
 inline constexpr uint32_t kNoId = 0xFFFFFFFFu;  // background instId / primId

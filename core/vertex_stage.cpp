@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include <tbb/parallel_for.h>
+#include "core/scheduler.h"
 
 #include "core/clip.h"
 #include "core/facing.h"
@@ -63,7 +63,7 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     const ClipPlanes planes = makeClipPlanes(camera.znear, camera.infiniteFar() ? 0.0 : camera.zfar,
                                              camera.width, camera.height);
 
-    tbb::parallel_for(size_t(0), scene.draws.size(), [&](size_t d) {
+    parallelFor(size_t(0), scene.draws.size(), [&](size_t d) {
         const scene::Draw& draw = scene.draws[d];
         DrawTransforms& t = g.draws[d];
         t.objectToClip = glm::mat4(g.matrices.worldToClip * draw.world);
@@ -76,8 +76,11 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         std::vector<glm::vec4>& out = g.posClip[d];
         out.resize(prim.positions.size());
+        // In double, then rounded once: a float matrix on float positions 1e6 m from the
+        // origin loses ~0.6 px; this keeps every clip coordinate within one rounding.
+        const glm::dmat4 objectToClip = g.matrices.worldToClip * draw.world;
         for (size_t i = 0; i < prim.positions.size(); ++i)
-            out[i] = transformPoint(t.objectToClip, prim.positions[i]);
+            out[i] = glm::vec4(objectToClip * glm::dvec4(glm::dvec3(prim.positions[i]), 1.0));
 
         std::vector<glm::vec3>& eyeRel = g.posEye[d];
         eyeRel.resize(prim.positions.size());
@@ -85,10 +88,13 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
             eyeRel[i] = glm::vec3(t.objectToEyeWorld * glm::vec4(prim.positions[i], 1.0f));
         std::vector<glm::vec3>& normals = g.normalWorld[d];
         normals.resize(prim.normals.size());
+        const glm::dmat3 normalToWorld = glm::transpose(glm::inverse(glm::dmat3(draw.world)));
         for (size_t i = 0; i < prim.normals.size(); ++i) {
-            const glm::vec3 n = t.normalToWorld * prim.normals[i];
-            const float len = glm::length(n);
-            normals[i] = std::isfinite(len) && len > 0.0f ? n / len : glm::vec3(0.0f);
+            // In double: normals of length 1e-30 or 1e30 are valid directions, but their
+            // float length under- or overflows.
+            const glm::dvec3 n = normalToWorld * glm::dvec3(prim.normals[i]);
+            const double len = glm::length(n);
+            normals[i] = std::isfinite(len) && len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f);
         }
         // Snap and classify each vertex once; triangles share vertices ~2:1.
         std::vector<SubpixelXY>& snapped = g.snapped[d];

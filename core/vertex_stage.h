@@ -53,25 +53,11 @@ struct FrameGeometry {
     glm::vec3 forward{0.0f, 0.0f, -1.0f};           // camera forward, world
 };
 
-/// Computes the camera matrices, per-draw transforms, lights and every clip-space vertex.
-/// clip = objectToClip * (p, 1), evaluated in float32 in a fixed order with no FMA, so
-/// that every ISA gets the same bits. Main thread; parallel over draws on the pool.
+/// Computes the camera matrices, per-draw transforms, lights and every clip-space vertex:
+/// clip = (projection * view * world) * (p, 1) in double, rounded to float once, so that
+/// every ISA and backend gets the same bits. Main thread; parallel over draws on the pool.
 FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera);
 /// The same into `g`, reusing its buffers from the last frame (no page faults per frame).
 void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g);
-
-/// One vertex: x, y, Z (view depth), w of our clip space (camera.h), rounded the same way
-/// everywhere.
-inline glm::vec4 transformPoint(const glm::mat4& m, const glm::vec3& p) {
-    glm::vec4 r;
-    for (int row = 0; row < 4; ++row) {
-        float acc = m[0][row] * p.x;
-        acc = acc + m[1][row] * p.y;
-        acc = acc + m[2][row] * p.z;
-        acc = acc + m[3][row];
-        r[row] = acc;
-    }
-    return r;
-}
 
 }  // namespace tessera

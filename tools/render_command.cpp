@@ -37,6 +37,10 @@ int renderCommand(int argc, char** argv) {
         targets.resize(camera.width, camera.height, o.render.normalLayer, o.render.albedoLayer);
         shadeFrame(scene, geometry, vb, targets, o.render.binSize, o.render.isa);
     }
+    if (stats.frontEnd.refusedBeyondLimit)
+        std::cerr << "warning: " << stats.frontEnd.refusedBeyondLimit
+                  << " triangle(s) with an edge between two vertices beyond 2^52 pixels, crossing the view,"
+                     " were not drawn (clipping cannot place such an edge exactly)\n";
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
     scene::ImageLayers layers;

@@ -33,9 +33,9 @@ TEST(CameraVectors, WorldPointsLandOnTheExpectedWindowPositionsAndDepth) {
         const int w = c["width"], h = c["height"];
         const CameraSetup cam = resolveCamera(empty, flags, w, h);
         const CameraMatrices m = cameraMatrices(cam);
-        const glm::mat4 toClip = glm::mat4(m.worldToClip);  // as stage 1 rounds it (identity world)
         for (const auto& p : c["points"]) {
-            const glm::vec4 clip = transformPoint(toClip, glm::vec3(vec3Of(p["world"])));
+            // As stage 1 computes it: double product, rounded to float once.
+            const glm::vec4 clip = glm::vec4(m.worldToClip * glm::dvec4(glm::dvec3(glm::vec3(vec3Of(p["world"]))), 1.0));
             const WindowXY win = clipToWindow(clip.x, clip.y, clip.w, w, h);
             EXPECT_NEAR(win.x, p["window_xy"][0].get<double>(), 1e-3);
             EXPECT_NEAR(win.y, p["window_xy"][1].get<double>(), 1e-3);
