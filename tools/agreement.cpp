@@ -14,11 +14,10 @@
 #include <memory>
 #include <stdexcept>
 
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 
 #include "core/barycentrics.h"
 #include "core/clip.h"
+#include "core/scheduler.h"
 #include "core/snap.h"
 #include "tools/embree_visibility.h"
 
@@ -206,7 +205,8 @@ AgreementReport analyseFrames(const GeometryFrames& f, std::vector<PixelClass>* 
     if (classes) classes->assign(size_t(W) * size_t(H), PixelClass::Background);
 
     std::vector<RowResult> rows(size_t(std::max(H, 0)));
-    tbb::parallel_for(0, H, [&](int y) {
+    parallelFor(0, size_t(std::max(H, 0)), [&](size_t yIndex) {
+        const int y = int(yIndex);
         AgreementReport& r = rows[size_t(y)].part;
         if (withUv) r.maxUvError = r.maxUvErrorPx = 0.0;
         for (int x = 0; x < W; ++x) {
@@ -334,7 +334,8 @@ AgreementReport analyseImages(const scene::ExrImage& a, const scene::ExrImage& b
     };
 
     std::vector<RowResult> rows(size_t(std::max(H, 0)));
-    tbb::parallel_for(0, H, [&](int y) {
+    parallelFor(0, size_t(std::max(H, 0)), [&](size_t yIndex) {
+        const int y = int(yIndex);
         AgreementReport& r = rows[size_t(y)].part;
         for (int x = 0; x < W; ++x) {
             const size_t i = size_t(y) * size_t(W) + size_t(x);
@@ -509,10 +510,7 @@ ValidationRun runValidation(const scene::Scene& scene, const CameraSetup& camera
                             const RenderOptions& options) {
     ValidationRun run;
     // The Renderer caps its own stages; the cap here covers Embree's build and trace too.
-    std::unique_ptr<tbb::global_control> cap;
-    if (options.threads > 0)
-        cap = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                    size_t(options.threads));
+    const ThreadCap cap(options.threads);
     Renderer renderer(scene, options);
     auto t0 = std::chrono::steady_clock::now();
     renderer.render(camera, run.vbRaster, run.targetsRaster);

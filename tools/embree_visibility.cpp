@@ -14,10 +14,10 @@
 #include <string>
 
 #include <embree3/rtcore.h>
-#include <tbb/parallel_for.h>
 
 #include "core/camera.h"
 #include "core/facing.h"
+#include "core/scheduler.h"
 #include "core/shade.h"
 
 namespace tessera::tools {
@@ -175,7 +175,8 @@ void EmbreeReference::trace(VisibilityBuffer& vb, std::vector<glm::vec2>* hitUv)
     const int packetsX = (W + kPacketSide - 1) / kPacketSide;
     const int packetsY = (H + kPacketSide - 1) / kPacketSide;
     RTCScene rtcScene = impl_->rtcScene;
-    tbb::parallel_for(0, packetsY, [&](int py) {
+    parallelFor(0, size_t(packetsY), [&](size_t packetRow) {
+        const int py = int(packetRow);
         RTCIntersectContext context;
         rtcInitIntersectContext(&context);
         for (int px = 0; px < packetsX; ++px) {
