@@ -122,8 +122,7 @@ inline bool setupLikeFrontEnd(const ClipTriangle& t, const SubpixelXY s[3], int 
     if (!setupSnappedTriangle(s, DepthPlane{}, width, height, 0, primId, out)) return false;
     DepthPlane depth;
     if (!depthPlaneOf(t.c[0], t.c[1], t.c[2], width, height, true, depth)) return false;
-    const float k0 = float(depthKeyOf(t.c[0], true)), k1 = float(depthKeyOf(t.c[1], true)),
-                k2 = float(depthKeyOf(t.c[2], true));
+    const double k0 = depthKeyOf(t.c[0], true), k1 = depthKeyOf(t.c[1], true), k2 = depthKeyOf(t.c[2], true);
     depth.keyMin = std::min({k0, k1, k2});
     depth.keyMax = std::max({k0, k1, k2});
     setDepthPlane(out, depth);

@@ -17,13 +17,22 @@ namespace tessera {
 /// Depth key stored in the visibility buffer: larger is nearer. Perspective: 1/w = 1/Z,
 /// linear in screen space and finest where it matters (near the eye); orthographic: -Z.
 /// Background is -inf, so every fragment beats it.
-inline constexpr float kBackgroundDepthKey = -std::numeric_limits<float>::infinity();
+///
+/// The key is a double. Chosen from tests/golden/depth_extremes_test.cpp (issue #4: surfaces
+/// 1e-6 of the distance apart at near 1e-3, far 1e6 or infinite, and planes crossing at every
+/// gap from 0 up; a disagreement beyond 1e-7 relative is a fault): float 1/w, however it is
+/// evaluated, cannot meet 1e-7, because float's spacing is 6e-8 to 1.2e-7 relative, so two
+/// keys 1e-7 apart can round to the same float, and stepping a float across a tile adds
+/// ulps; it gave 324 faults at 1 m and 1,291 at 1 km on the crossing planes. The double
+/// plane, stepped in double across the tile, errs by ~1e-16 and gave 0. It costs 4 bytes a
+/// pixel (the VB is 16 a pixel) and a depth test at half the float lanes per instruction.
+inline constexpr double kBackgroundDepthKey = -std::numeric_limits<double>::infinity();
 
 /// Per pixel: depth key, instId, primId. Written by raster (or by a ray caster), read by
 /// shade, which rebuilds everything else from the ids.
 struct VisibilityBuffer {
     int width = 0, height = 0;
-    std::vector<float> depthKey;
+    std::vector<double> depthKey;
     std::vector<uint32_t> instId;
     std::vector<uint32_t> primId;
 

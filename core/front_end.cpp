@@ -75,8 +75,8 @@ void processChunk(const scene::Scene& scene, const FrameGeometry& g, const ClipP
             if (!setupSnappedTriangle(s, DepthPlane{}, W, H, draw.instId, t, st)) continue;
             DepthPlane depth;
             if (!depthPlaneOf(c0, c1, c2, W, H, perspective, depth)) continue;  // edge-on
-            const float k0 = float(depthKeyOf(c0, perspective)), k1 = float(depthKeyOf(c1, perspective)),
-                        k2 = float(depthKeyOf(c2, perspective));
+            const double k0 = depthKeyOf(c0, perspective), k1 = depthKeyOf(c1, perspective),
+                         k2 = depthKeyOf(c2, perspective);
             depth.keyMin = std::min({k0, k1, k2});
             depth.keyMax = std::max({k0, k1, k2});
             setDepthPlane(st, depth);
@@ -93,9 +93,9 @@ void processChunk(const scene::Scene& scene, const FrameGeometry& g, const ClipP
         const glm::vec4 corners[3] = {c0, c1, c2};
         const glm::vec4* visible = cr == ClipResult::Inside ? corners : poly.v;
         const int nVisible = cr == ClipResult::Inside ? 3 : poly.count;
-        float lo = INFINITY, hi = -INFINITY;
+        double lo = INFINITY, hi = -INFINITY;
         for (int i = 0; i < nVisible; ++i) {
-            const float k = float(depthKeyOf(visible[i], perspective));
+            const double k = depthKeyOf(visible[i], perspective);
             lo = std::min(lo, k);
             hi = std::max(hi, k);
         }

@@ -21,11 +21,11 @@ struct RasterBinJob {
     RectPx binRect;                 // pixels of this bin, clipped to the image
     const SetupTriangle* const* triangles;  // submission order
     uint32_t triangleCount;
-    float* depthKey;                // visibility buffer, row-major, `stride` pixels a row
+    double* depthKey;               // visibility buffer, row-major, `stride` pixels a row
     uint32_t* instId;
     uint32_t* primId;
     int stride;
-    float* scratchDepth;            // at least binTiles * 64 entries each, per thread
+    double* scratchDepth;           // at least binTiles * 64 entries each, per thread
     uint32_t* scratchInst;
     uint32_t* scratchPrim;
 };

@@ -31,7 +31,7 @@ uint64_t tileCoverage(const SetupTriangle& tri, const RectPx& tile);
 
 /// Per-thread scratch of the raster kernels: one bin, tile-major.
 struct RasterScratch {
-    std::vector<float> depth;
+    std::vector<double> depth;
     std::vector<uint32_t> inst, prim;
     void reserveFor(int binSize);
 };

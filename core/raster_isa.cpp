@@ -3,10 +3,11 @@
 // raster_isa.cpp — stage 5 kernel, compiled once per ISA (TESSERA_ISA_NS = scalar, sse41,
 // avx2, avx512). Per bin: coarse tile classification from the edge values at tile corners
 // (scalar, 64-bit), 8x8 tile coverage (SIMD, 32-bit, when the triangle's edge steps fit;
-// else the exact 64-bit scalar loop), the depth test and the write of depth + ids, kLanes
-// pixels at a time, into a tile-major scratch that is copied out to the row-major
-// visibility buffer at the end. Integer coverage and a fixed order of float operations make
-// every ISA's buffer bit-identical to the scalar build's. One worker thread per bin.
+// else the exact 64-bit scalar loop), the depth test in double (frame_targets.h says why)
+// and the write of depth + ids, kLanes pixels at a time, into a tile-major scratch that is
+// copied out to the row-major visibility buffer at the end. Integer coverage and a fixed
+// order of IEEE double operations (no FMA) make every ISA's buffer bit-identical to the
+// scalar build's. One worker thread per bin.
 #include <cstdint>
 #include <cstring>
 
@@ -23,7 +24,7 @@ static_assert(kTilePixels % kLanes == 0, "a tile must be a whole number of row g
 // Lane offsets of row group g: pixel p = g * kLanes + lane sits at (p % 8, p / 8).
 struct GroupOffsets {
     vintx dx[kGroups], dy[kGroups];
-    vfloatx fdx[kGroups], fdy[kGroups];
+    vdoublex ddx[kGroups], ddy[kGroups];
 };
 
 TESSERA_FORCEINLINE GroupOffsets makeOffsets() {
@@ -32,8 +33,8 @@ TESSERA_FORCEINLINE GroupOffsets makeOffsets() {
         const vintx p = vintx(step) + vintx(g * kLanes);
         o.dx[g] = p & vintx(kTileSize - 1);
         o.dy[g] = p >> 3;
-        o.fdx[g] = toFloat(o.dx[g]);
-        o.fdy[g] = toFloat(o.dy[g]);
+        o.ddx[g] = toDouble(o.dx[g]);
+        o.ddy[g] = toDouble(o.dy[g]);
     }
     return o;
 }
@@ -107,7 +108,7 @@ void rasterBin(const RasterBinJob& job) {
     const int scratchPixels = tilesX * tilesY * kTilePixels;
     // Clear: background everywhere (kBackgroundDepthKey, kNoId).
     for (int i = 0; i < scratchPixels; i += kLanes) {
-        storeu(job.scratchDepth + i, vfloatx(-__builtin_inff()));
+        storeu(job.scratchDepth + i, vdoublex(-__builtin_inf()));
         storeu(reinterpret_cast<int32_t*>(job.scratchInst) + i, vintx(-1));
         storeu(reinterpret_cast<int32_t*>(job.scratchPrim) + i, vintx(-1));
     }
@@ -121,8 +122,8 @@ void rasterBin(const RasterBinJob& job) {
         if (area.empty()) continue;
         const int itx0 = (area.x0 - bin.x0) / kTileSize, itx1 = (area.x1 - 1 - bin.x0) / kTileSize;
         const int ity0 = (area.y0 - bin.y0) / kTileSize, ity1 = (area.y1 - 1 - bin.y0) / kTileSize;
-        const vfloatx dDx(t.depthDx), dDy(t.depthDy);
-        const vfloatx keyMin(t.depth.keyMin), keyMax(t.depth.keyMax);
+        const vdoublex dDx(t.depth.kx), dDy(t.depth.ky);
+        const vdoublex keyMin(t.depth.keyMin), keyMax(t.depth.keyMax);
         const vintx inst(int32_t(t.instId)), prim(int32_t(t.primId));
         for (int ity = ity0; ity <= ity1; ++ity) {
             for (int itx = itx0; itx <= itx1; ++itx) {
@@ -142,15 +143,14 @@ void rasterBin(const RasterBinJob& job) {
 
                 // Depth test and write, one row group at a time (see depthKeyAt).
                 const int tileBase = (ity * tilesX + itx) * kTilePixels;
-                const vfloatx base(float(t.depth.at(tx + 0.5, ty + 0.5)));
+                const vdoublex base(t.depth.at(tx + 0.5, ty + 0.5));
                 for (int g = 0; g < kGroups; ++g) {
                     const uint32_t bits = uint32_t(mask >> (g * kLanes)) & uint32_t((1ull << kLanes) - 1);
                     if (!bits) continue;
-                    vfloatx key = base + dDx * o.fdx[g] + dDy * o.fdy[g];
-                    key = select(key < keyMin, keyMin, key);
-                    key = select(key > keyMax, keyMax, key);
-                    float* depth = job.scratchDepth + tileBase + g * kLanes;
-                    const vmaskx pass = vmaskx::fromBits(bits) & (key > vfloatx::loadu(depth));
+                    // max then min: the key is never NaN, so this is the clamp of depthKeyAt.
+                    const vdoublex key = min(max(base + dDx * o.ddx[g] + dDy * o.ddy[g], keyMin), keyMax);
+                    double* depth = job.scratchDepth + tileBase + g * kLanes;
+                    const vmaskx pass = vmaskx::fromBits(bits) & (key > vdoublex::loadu(depth));
                     store(pass, depth, key);
                     store(pass, reinterpret_cast<int32_t*>(job.scratchInst) + tileBase + g * kLanes, inst);
                     store(pass, reinterpret_cast<int32_t*>(job.scratchPrim) + tileBase + g * kLanes, prim);
@@ -169,7 +169,7 @@ void rasterBin(const RasterBinJob& job) {
             for (int y = 0; y < h; ++y) {
                 const size_t dst = size_t(ty + y) * size_t(job.stride) + size_t(tx);
                 const int src = tileBase + y * kTileSize;
-                std::memcpy(job.depthKey + dst, job.scratchDepth + src, size_t(w) * sizeof(float));
+                std::memcpy(job.depthKey + dst, job.scratchDepth + src, size_t(w) * sizeof(double));
                 std::memcpy(job.instId + dst, job.scratchInst + src, size_t(w) * sizeof(uint32_t));
                 std::memcpy(job.primId + dst, job.scratchPrim + src, size_t(w) * sizeof(uint32_t));
             }

@@ -28,29 +28,29 @@ struct EdgeEquation {
 /// outside the true triangle, or slivers with steep planes, never extrapolate past them.
 struct DepthPlane {
     double k0 = 0, kx = 0, ky = 0;  // key(x, y) = k0 + kx * x + ky * y, window pixels
-    float keyMin = 0, keyMax = 0;
+    double keyMin = 0, keyMax = 0;
     double at(double xPx, double yPx) const { return k0 + kx * xPx + ky * yPx; }
 };
 
 /// A triangle ready for raster. The depth key at pixel (x, y) of a tile whose first pixel
-/// is (tx, ty): base = float(plane.at(tx + 0.5, ty + 0.5)) in double once per tile, then
-/// clamp(base + depthDx * (x - tx) + depthDy * (y - ty), keyMin, keyMax) in float.
+/// is (tx, ty), all in double: base = plane.at(tx + 0.5, ty + 0.5) once per tile, then
+/// clamp(base + kx * (x - tx) + ky * (y - ty), keyMin, keyMax) (frame_targets.h says why
+/// double).
 struct SetupTriangle {
     EdgeEquation edge[3];   // subpixel units, top-left rule applied
     RectPx bbox;            // pixels whose centre may be covered, clipped to the viewport
     DepthPlane depth;       // depth key plane and its bounds
-    float depthDx, depthDy; // float(depth.kx), float(depth.ky): key step per pixel
     uint32_t instId;
     uint32_t primId;        // index in the source primitive (survives clipping)
 };
 
 /// Depth key of pixel (x, y) within the tile starting at (tx, ty): the one formula raster
 /// uses (and tests re-evaluate).
-inline float depthKeyAt(const SetupTriangle& t, int tx, int ty, int x, int y) {
-    const float base = float(t.depth.at(tx + 0.5, ty + 0.5));
-    float key = base + t.depthDx * float(x - tx) + t.depthDy * float(y - ty);
-    key = key < t.depth.keyMin ? t.depth.keyMin : key;
-    return key > t.depth.keyMax ? t.depth.keyMax : key;
+inline double depthKeyAt(const SetupTriangle& t, int tx, int ty, int x, int y) {
+    const double base = t.depth.at(tx + 0.5, ty + 0.5);
+    double key = base + t.depth.kx * double(x - tx) + t.depth.ky * double(y - ty);
+    key = key > t.depth.keyMin ? key : t.depth.keyMin;  // maxpd, then minpd, as the kernels do
+    return key < t.depth.keyMax ? key : t.depth.keyMax;
 }
 
 /// The centre of pixel index `p` in subpixel units.

@@ -16,14 +16,14 @@
 
 namespace tessera {
 
-float depthFromKey(float key, bool perspective) {
+float depthFromKey(double key, bool perspective) {
     if (key == kBackgroundDepthKey) return std::numeric_limits<float>::infinity();
-    return perspective ? 1.0f / key : -key;
+    return float(perspective ? 1.0 / key : -key);
 }
 
-float keyFromDepth(float z, bool perspective) {
+double keyFromDepth(float z, bool perspective) {
     if (!(z < std::numeric_limits<float>::infinity())) return kBackgroundDepthKey;
-    return perspective ? 1.0f / z : -z;
+    return perspective ? 1.0 / double(z) : -double(z);
 }
 
 namespace {

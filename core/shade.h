@@ -31,9 +31,9 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& geometr
                          uint32_t instId, uint32_t primId, int x, int y);
 
 /// View depth Z from a visibility-buffer depth key (+inf for background).
-float depthFromKey(float depthKey, bool perspective);
+float depthFromKey(double depthKey, bool perspective);
 /// Depth key from a view depth Z (what a ray caster stores).
-float keyFromDepth(float z, bool perspective);
+double keyFromDepth(float z, bool perspective);
 
 /// Shades the pixels of `rect` from `vb` into `targets` with the kernel table's shading
 /// kernel (shade_isa.cpp) over the frame's flat shading data. Called per worker thread on

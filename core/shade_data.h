@@ -83,7 +83,7 @@ struct ShadeFrame {
 struct ShadeBinJob {
     const ShadeFrame* frame;
     int x0, y0, x1, y1;                // pixel rectangle
-    const float* depthKey;
+    const double* depthKey;
     const uint32_t* instId;
     const uint32_t* primId;
     float* rgba;                       // 4 per pixel

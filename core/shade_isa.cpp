@@ -284,8 +284,8 @@ void shadeBinT(const ShadeBinJob& job) {
             for (int i = 0; i < n; ++i) {
                 const size_t p = row + size_t(i);
                 for (int c = 0; c < 4; ++c) job.rgba[p * 4 + size_t(c)] = out[c][i];
-                const float key = job.depthKey[p];
-                job.z[p] = instBuf[i] == -1 ? __builtin_inff() : (f.perspective ? 1.0f / key : -key);
+                const double key = job.depthKey[p];
+                job.z[p] = instBuf[i] == -1 ? __builtin_inff() : float(f.perspective ? 1.0 / key : -key);
                 if (job.normal)
                     for (int c = 0; c < 3; ++c) job.normal[p * 3 + size_t(c)] = out[4 + c][i];
                 if (job.albedo)

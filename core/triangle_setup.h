@@ -36,8 +36,6 @@ bool setupTriangle(const glm::vec4& c0, const glm::vec4& c1, const glm::vec4& c2
 /// Stores the depth plane (and its float steps) in a set-up triangle.
 inline void setDepthPlane(SetupTriangle& t, const DepthPlane& plane) {
     t.depth = plane;
-    t.depthDx = float(plane.kx);
-    t.depthDy = float(plane.ky);
 }
 
 /// The part of setupTriangle after snapping: vertices already in subpixel window

@@ -29,7 +29,8 @@ constexpr double kStrictRel = 1e-7;  // issue #4: a disagreement beyond this is 
 
 // The depth keys compared; larger is nearer for every one of them.
 enum class Key {
-    Kernel,           // what raster does: float 1/w, double plane per 8x8 tile, float steps
+    Kernel,           // what raster does: double 1/w, per 8x8 tile, double steps
+    FloatStepped,     // the float kernel before issue #4: float(tile base) + float steps
     FloatInvW,        // float 1/w, evaluated in double per pixel and rounded once (float's best)
     DoubleInvW,       // 1/w in double per pixel
     FloatZ,           // linear view depth Z in float
@@ -37,11 +38,12 @@ enum class Key {
     FloatReversedZ,   // reversed Z: n / Z in float
     FloatTileRelative // float(1/w - per-tile double reference), stepped like the kernel
 };
-constexpr Key kKeys[] = {Key::Kernel,     Key::FloatInvW,      Key::DoubleInvW,       Key::FloatZ,
-                         Key::FloatGltfZ, Key::FloatReversedZ, Key::FloatTileRelative};
+constexpr Key kKeys[] = {Key::Kernel,     Key::FloatStepped,   Key::FloatInvW,        Key::DoubleInvW,
+                         Key::FloatZ,     Key::FloatGltfZ,     Key::FloatReversedZ, Key::FloatTileRelative};
 const char* keyName(Key k) {
     switch (k) {
-        case Key::Kernel: return "raster (float 1/w, per-tile)";
+        case Key::Kernel: return "raster (double 1/w, per-tile)";
+        case Key::FloatStepped: return "float 1/w, per-tile steps";
         case Key::FloatInvW: return "float 1/w, rounded once";
         case Key::DoubleInvW: return "double 1/w";
         case Key::FloatZ: return "float Z";
@@ -104,6 +106,10 @@ DepthStudy studyDepth(const scene::Scene& s, int W, int H) {
         const double z = 1.0 / w;
         switch (k) {
             case Key::Kernel: return depthKeyAt(t, tx, ty, x, y);
+            case Key::FloatStepped: {
+                const float base = float(t.depth.at(tx + 0.5, ty + 0.5));
+                return double(base + float(t.depth.kx) * float(x - tx) + float(t.depth.ky) * float(y - ty));
+            }
             case Key::FloatInvW: return float(w);
             case Key::DoubleInvW: return w;
             case Key::FloatZ: return -double(float(z));
@@ -115,7 +121,7 @@ DepthStudy studyDepth(const scene::Scene& s, int W, int H) {
             case Key::FloatTileRelative: {
                 const double ref = tileRef[size_t(y / kTileSize) * size_t(tilesX) + size_t(x / kTileSize)];
                 const float base = float(t.depth.at(tx + 0.5, ty + 0.5) - ref);
-                return double(base + t.depthDx * float(x - tx) + t.depthDy * float(y - ty));
+                return double(base + float(t.depth.kx) * float(x - tx) + float(t.depth.ky) * float(y - ty));
             }
         }
         return 0.0;
@@ -242,10 +248,10 @@ TEST(DeepDepth, CrossingPlanesMeasureTheDepthKeysResolution) {
         std::snprintf(label, sizeof label, "crossing planes at %g, near 1e-3, far inf", distance);
         print(label, d);
         EXPECT_EQ(d.vbDiffersFromKernelModel, 0u);
+        // The chosen representation (double 1/w): no fault at any gap beyond 1e-7.
+        EXPECT_EQ(d.faults[size_t(Key::Kernel)], 0u) << label;
+        EXPECT_EQ(d.vbFaults, 0u) << label;
         EXPECT_EQ(d.faults[size_t(Key::DoubleInvW)], 0u);
-        EXPECT_EQ(d.faults[size_t(Key::FloatTileRelative)], 0u);
-        // What the contract itself guarantees (its 1e-5 margin): no fault beyond it.
-        EXPECT_LE(d.largestFaultGap, tools::kDepthEpsilonRel);
     }
     std::printf("[depth] crossing planes: %.2f s\n", test::secondsSince(t0));
 }

@@ -19,7 +19,7 @@ namespace tessera::test {
 inline DepthPlane flatDepth(double key) {
     DepthPlane p;
     p.k0 = key;
-    p.keyMin = p.keyMax = float(key);
+    p.keyMin = p.keyMax = key;
     return p;
 }
 

@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// simd/avx512/vdouble16.h — 16 doubles as two __m512d, lane-matched to vfloat16 / vmask16
+// (lanes 0-7 in `lo`, 8-15 in `hi`). Only what the depth test needs. Lane results equal
+// vdouble_n<16>'s bit for bit. Include through simd/simd.h only (avx512 TUs).
+#pragma once
+
+#include <cstdint>
+#include <ostream>
+
+#include "simd/avx512/intrinsics.h"
+#include "simd/avx512/vint16.h"
+#include "simd/avx512/vmask16.h"
+#include "simd/config.h"
+
+namespace tessera::simd {
+inline namespace TESSERA_ISA_NS {
+
+struct vdouble16 {
+    static constexpr int kLanes = 16;
+    __m512d lo, hi;
+
+    // --- Constructors ---
+    vdouble16() = default;
+    TESSERA_FORCEINLINE vdouble16(__m512d l, __m512d h) : lo(l), hi(h) {}
+    TESSERA_FORCEINLINE vdouble16(double x) : lo(_mm512_set1_pd(x)), hi(lo) {}   // broadcast
+
+    /// Lane i; for tests and debugging, not for kernels' inner loops.
+    TESSERA_FORCEINLINE double operator[](int i) const {
+        alignas(64) double lanes[16];
+        _mm512_store_pd(lanes, lo);
+        _mm512_store_pd(lanes + 8, hi);
+        return lanes[i];
+    }
+
+    // --- Loads and stores ---
+    static TESSERA_FORCEINLINE vdouble16 loadu(const double* p) {
+        return {_mm512_loadu_pd(p), _mm512_loadu_pd(p + 8)};
+    }
+};
+
+TESSERA_FORCEINLINE void storeu(double* p, vdouble16 a) {
+    _mm512_storeu_pd(p, a.lo);
+    _mm512_storeu_pd(p + 8, a.hi);
+}
+/// Writes only the lanes set in `m`.
+TESSERA_FORCEINLINE void store(vmask16 m, double* p, vdouble16 a) {
+    _mm512_mask_storeu_pd(p, __mmask8(m.v & 0xFF), a.lo);
+    _mm512_mask_storeu_pd(p + 8, __mmask8(m.v >> 8), a.hi);
+}
+
+// --- Arithmetic ---
+TESSERA_FORCEINLINE vdouble16 operator+(vdouble16 a, vdouble16 b) {
+    return {_mm512_add_pd(a.lo, b.lo), _mm512_add_pd(a.hi, b.hi)};
+}
+TESSERA_FORCEINLINE vdouble16 operator*(vdouble16 a, vdouble16 b) {
+    return {_mm512_mul_pd(a.lo, b.lo), _mm512_mul_pd(a.hi, b.hi)};
+}
+/// a < b ? a : b: b when either is NaN.
+TESSERA_FORCEINLINE vdouble16 min(vdouble16 a, vdouble16 b) {
+    return {_mm512_min_pd(a.lo, b.lo), _mm512_min_pd(a.hi, b.hi)};
+}
+/// a > b ? a : b: b when either is NaN.
+TESSERA_FORCEINLINE vdouble16 max(vdouble16 a, vdouble16 b) {
+    return {_mm512_max_pd(a.lo, b.lo), _mm512_max_pd(a.hi, b.hi)};
+}
+
+// --- Conversions and comparison (ordered: false if either is NaN) ---
+/// Exact: every int32 is a double.
+TESSERA_FORCEINLINE vdouble16 toDouble(vint16 a) {
+    return {_mm512_cvtepi32_pd(_mm512_castsi512_si256(a.v)), _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(a.v, 1))};
+}
+TESSERA_FORCEINLINE vmask16 operator>(vdouble16 a, vdouble16 b) {
+    const __mmask8 l = _mm512_cmp_pd_mask(a.lo, b.lo, _CMP_GT_OQ);
+    const __mmask8 h = _mm512_cmp_pd_mask(a.hi, b.hi, _CMP_GT_OQ);
+    return __mmask16(uint32_t(l) | (uint32_t(h) << 8));
+}
+
+// --- Debug printing ---
+TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vdouble16 a) {
+    os << '<';
+    for (int i = 0; i < 16; ++i) os << (i ? ", " : "") << a[i];
+    return os << '>';
+}
+
+}  // namespace TESSERA_ISA_NS
+}  // namespace tessera::simd

@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// simd/scalar/vdouble_n.h — portable N-lane double vector, lane-matched to vfloat_n<N> and
+// vmask_n<N> (lane i of a vdouble is pixel i of the float vectors beside it). Only what the
+// depth test needs: broadcast, +, *, min, max, ">" and the loads and stores. IEEE double,
+// round to nearest, so the SIMD variants give the same lanes bit for bit. The scalar
+// variant's vdoublex (N = 8) and the tests' oracle. Include through simd/simd.h only.
+#pragma once
+
+#include <ostream>
+
+#include "simd/config.h"
+#include "simd/scalar/vint_n.h"
+#include "simd/scalar/vmask_n.h"
+
+namespace tessera::simd {
+inline namespace TESSERA_ISA_NS {
+
+template <int N>
+struct vdouble_n {
+    static constexpr int kLanes = N;
+    double v[N];
+
+    // --- Constructors ---
+    vdouble_n() = default;
+    TESSERA_FORCEINLINE vdouble_n(double x) {   // broadcast
+        for (int i = 0; i < N; ++i) v[i] = x;
+    }
+
+    /// Lane i; for tests and debugging, not for kernels' inner loops.
+    TESSERA_FORCEINLINE double operator[](int i) const { return v[i]; }
+
+    // --- Loads and stores ---
+    static TESSERA_FORCEINLINE vdouble_n loadu(const double* p) {
+        vdouble_n r;
+        for (int i = 0; i < N; ++i) r.v[i] = p[i];
+        return r;
+    }
+    friend TESSERA_FORCEINLINE void storeu(double* p, vdouble_n a) {
+        for (int i = 0; i < N; ++i) p[i] = a.v[i];
+    }
+    /// Writes only the lanes set in `m`.
+    friend TESSERA_FORCEINLINE void store(vmask_n<N> m, double* p, vdouble_n a) {
+        for (int i = 0; i < N; ++i)
+            if (m.v[i]) p[i] = a.v[i];
+    }
+
+    // --- Arithmetic ---
+    friend TESSERA_FORCEINLINE vdouble_n operator+(vdouble_n a, vdouble_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] += b.v[i];
+        return a;
+    }
+    friend TESSERA_FORCEINLINE vdouble_n operator*(vdouble_n a, vdouble_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] *= b.v[i];
+        return a;
+    }
+    /// a < b ? a : b, like minpd: b when either is NaN.
+    friend TESSERA_FORCEINLINE vdouble_n min(vdouble_n a, vdouble_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] = a.v[i] < b.v[i] ? a.v[i] : b.v[i];
+        return a;
+    }
+    /// a > b ? a : b, like maxpd: b when either is NaN.
+    friend TESSERA_FORCEINLINE vdouble_n max(vdouble_n a, vdouble_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] = a.v[i] > b.v[i] ? a.v[i] : b.v[i];
+        return a;
+    }
+
+    // --- Comparison (ordered: false if either is NaN) ---
+    friend TESSERA_FORCEINLINE vmask_n<N> operator>(vdouble_n a, vdouble_n b) {
+        vmask_n<N> m;
+        for (int i = 0; i < N; ++i) m.v[i] = a.v[i] > b.v[i];
+        return m;
+    }
+
+    // --- Debug printing ---
+    friend TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vdouble_n a) {
+        os << '<';
+        for (int i = 0; i < N; ++i) os << (i ? ", " : "") << a.v[i];
+        return os << '>';
+    }
+};
+
+/// Exact: every int32 is a double. (A free template: found through vint_n's namespace.)
+template <int N>
+TESSERA_FORCEINLINE vdouble_n<N> toDouble(vint_n<N> a) {
+    vdouble_n<N> r;
+    for (int i = 0; i < N; ++i) r.v[i] = double(a[i]);
+    return r;
+}
+
+}  // namespace TESSERA_ISA_NS
+}  // namespace tessera::simd
