@@ -73,6 +73,10 @@ void processChunk(const scene::Scene& scene, const FrameGeometry& g, const ClipP
             // triangle covering no pixel centre costs no depth-plane solve.
             const SubpixelXY s[3] = {snapped[idx[0]], snapped[idx[1]], snapped[idx[2]]};
             if (!setupSnappedTriangle(s, DepthPlane{}, W, H, draw.instId, t, st)) continue;
+            if (!mayCoverACentre(st)) {
+                ++chunk.stats.coverNoCentre;
+                continue;
+            }
             DepthPlane depth;
             if (!depthPlaneOf(c0, c1, c2, W, H, perspective, depth)) continue;  // edge-on
             const double k0 = depthKeyOf(c0, perspective), k1 = depthKeyOf(c1, perspective),
@@ -149,6 +153,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
             stats->culledBackFace += c.stats.culledBackFace;
             stats->clipped += c.stats.clipped;
             stats->refusedBeyondLimit += c.stats.refusedBeyondLimit;
+            stats->coverNoCentre += c.stats.coverNoCentre;
             stats->setupTriangles += c.out.size();
         }
         for (const auto& l : grid.lists) stats->binEntries += l.size();

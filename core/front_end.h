@@ -21,6 +21,7 @@ struct FrontEndStats {
     uint64_t culledBackFace = 0;   // single-sided back faces
     uint64_t clipped = 0;          // triangles that needed the clipper
     uint64_t refusedBeyondLimit = 0;  // an edge beyond kMaxCoordinatePx that may cross the view
+    uint64_t coverNoCentre = 0;    // small triangles dropped before setup: no pixel centre inside
     uint64_t setupTriangles = 0;   // records handed to raster (clipped pieces count apart)
     uint64_t binEntries = 0;       // (bin, triangle) pairs
 };

@@ -58,4 +58,23 @@ inline int64_t pixelCentreFx(int32_t p) {
     return int64_t(p) * kSubpixelScale + kSubpixelScale / 2;
 }
 
+/// Boxes of at most this many pixels are tested centre by centre before setup finishes.
+inline constexpr int64_t kSmallBoxPixels = 8;
+
+/// False when the triangle's box is small and no pixel centre in it is covered (the same
+/// exact edge test raster makes); true otherwise. Lets the front end drop the many
+/// sub-pixel triangles of dense meshes that cover no centre before their depth plane is
+/// solved and their record stored and binned: the record traffic, not the test, is what
+/// such triangles cost.
+inline bool mayCoverACentre(const SetupTriangle& t) {
+    const RectPx& r = t.bbox;
+    if (int64_t(r.x1 - r.x0) * int64_t(r.y1 - r.y0) > kSmallBoxPixels) return true;
+    for (int32_t y = r.y0; y < r.y1; ++y)
+        for (int32_t x = r.x0; x < r.x1; ++x) {
+            const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
+            if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) >= 0) return true;
+        }
+    return false;
+}
+
 }  // namespace tessera

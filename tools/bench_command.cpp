@@ -15,20 +15,13 @@
 #include <nlohmann/json.hpp>
 
 #include "core/renderer.h"
+#include "simd/cpu_features.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
 
 namespace tessera::tools {
 
 namespace {
-
-std::string cpuModel() {
-    std::ifstream in("/proc/cpuinfo");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown";
-}
 
 double peakRssMb() {
     rusage u{};
@@ -81,11 +74,12 @@ int benchCommand(int argc, char** argv) {
              {{"transform", median(transform)}, {"front_end", median(frontEnd)}, {"raster_shade", median(rasterShade)}}},
             {"triangles_per_s", tris / (med / 1000.0)},
             {"pixels_per_s", pixels / (med / 1000.0)},
+            {"cover_no_centre", stats.frontEnd.coverNoCentre},
             {"setup_triangles", stats.frontEnd.setupTriangles},
             {"bin_entries", stats.frontEnd.binEntries},
             {"peak_rss_mb", peakRssMb()},
-            {"isa", "scalar"},
-            {"cpu", cpuModel()},
+            {"isa", isaName(renderer.isa())},
+            {"cpu", cpuModelName()},
             {"camera", cameraToFlags(camera)},
         };
         results.push_back(r);
@@ -93,7 +87,8 @@ int benchCommand(int argc, char** argv) {
             std::cout << std::left << std::setw(40) << arg << std::right << std::fixed << std::setprecision(2)
                       << " median " << med << " ms  min " << r["frame_ms_min"].get<double>() << " ms  ("
                       << "transform " << median(transform) << ", front end " << median(frontEnd)
-                      << ", raster+shade " << median(rasterShade) << ")  " << threads << " threads\n";
+                      << ", raster+shade " << median(rasterShade) << ")  " << threads << " threads, "
+                      << isaName(renderer.isa()) << "\n";
     }
     if (!o.jsonPath.empty()) {
         std::ofstream out(o.jsonPath);

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -129,3 +130,25 @@ TEST_F(ValidateCommand, CompareFailsOnAPlantedBlockOfWrongIds) {
 }
 
 }  // namespace
+
+// `bench --json` reports the keys, the kernel ISA actually used (forced here) and
+// the front end's counters, which must add up for a frame of small triangles.
+TEST_F(ValidateCommand, BenchReportsTheIsaItRanAndTheFrontEndCounters) {
+    const std::string json = tempPath("bench.json");
+    const Result r = runTessera("bench builtin:sphere:20000 --width 160 --height 90 --frames 3 --threads 2 "
+                                "--isa scalar -q --json '" + json + "'");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    std::ifstream in(json);
+    const nlohmann::json all = nlohmann::json::parse(in);
+    ASSERT_TRUE(all.is_array());
+    ASSERT_EQ(all.size(), 1u);
+    const nlohmann::json& j = all[0];
+    EXPECT_EQ(j["isa"], "scalar");
+    EXPECT_EQ(j["threads"].get<int>(), 2);
+    EXPECT_GT(j["frame_ms_median"].get<double>(), 0.0);
+    EXPECT_LE(j["frame_ms_min"].get<double>(), j["frame_ms_median"].get<double>());
+    // 20,000 triangles over 160x90 pixels: most are smaller than a pixel and cover no centre.
+    EXPECT_GT(j["cover_no_centre"].get<uint64_t>(), 1000u);
+    EXPECT_LT(j["setup_triangles"].get<uint64_t>(), 10000u);
+    std::filesystem::remove(json);
+}
