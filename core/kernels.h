@@ -5,6 +5,7 @@
 // ISA-neutral signatures; plain data in, plain data out.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 
@@ -33,17 +34,32 @@ using RasterBinFn = void (*)(const RasterBinJob& job);
 
 using ShadeBinFn = void (*)(const ShadeBinJob& job);
 
+/// Stage 1 job (transform_isa.cpp): `count` object-space positions (x y z, packed) to clip
+/// space through a double matrix, rounded once to float (x y z w out), and to eye-relative
+/// world space through a float matrix (x y z out). Matrices column-major, as glm stores
+/// them. Outputs sized by the caller.
+struct TransformJob {
+    const float* positions;
+    size_t count;
+    const double* objectToClip;  // 16
+    const float* objectToEye;    // 16
+    float* clip;                 // 4 per vertex
+    float* eye;                  // 3 per vertex
+};
+using TransformFn = void (*)(const TransformJob& job);
+
 struct KernelTable {
     Isa isa;
     RasterBinFn rasterBin;   // raster_isa.cpp
     ShadeBinFn shadeBin;     // shade_isa.cpp
+    TransformFn transformPositions;  // transform_isa.cpp
 };
 
 // The per-ISA entry points; each ISA's table lives in its raster_isa.cpp.
-namespace scalar { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); }
-namespace sse41 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); }
-namespace avx2 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); }
-namespace avx512 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); }
+namespace scalar { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
+namespace sse41 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
+namespace avx2 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
+namespace avx512 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
 
 /// The table for `wanted` (else TESSERA_ISA from the environment, else the best the CPU
 /// supports), never above what the CPU supports or what was compiled. Throws

@@ -179,7 +179,7 @@ void rasterBin(const RasterBinJob& job) {
 }  // namespace
 
 const KernelTable& kernelTable() {
-    static constexpr KernelTable kTable{kThisIsa, &rasterBin, &shadeBin};
+    static constexpr KernelTable kTable{kThisIsa, &rasterBin, &shadeBin, &transformPositions};
     return kTable;
 }
 

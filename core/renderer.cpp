@@ -62,7 +62,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     const auto t0 = std::chrono::steady_clock::now();
     FrameStats local;
 
-    transformVertices(scene_, camera, geometry_);
+    transformVertices(scene_, camera, geometry_, kernels_);
     if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise);
     local.transformMs = msSince(t0);
 

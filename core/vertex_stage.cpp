@@ -38,13 +38,40 @@ static std::vector<FrameLight> frameLights(const scene::Scene& scene, const glm:
     return out;
 }
 
-FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera) {
+FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera,
+                                const KernelTable* kernels) {
     FrameGeometry g;
-    transformVertices(scene, camera, g);
+    transformVertices(scene, camera, g, kernels);
     return g;
 }
 
-void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g) {
+namespace {
+
+// Work items: ranges of one draw's vertices (or triangles), fixed by the scene, so that a
+// single million-vertex mesh spreads over every worker. Each item writes only its range.
+struct Range {
+    uint32_t draw;
+    size_t begin, end;
+};
+constexpr size_t kVerticesPerRange = 16384;
+constexpr size_t kTrianglesPerRange = 32768;
+
+std::vector<Range> rangesOf(const scene::Scene& scene, bool triangles) {
+    std::vector<Range> out;
+    const size_t step = triangles ? kTrianglesPerRange : kVerticesPerRange;
+    for (uint32_t d = 0; d < scene.draws.size(); ++d) {
+        const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
+        const size_t n = triangles ? prim.triangleCount() : prim.positions.size();
+        for (size_t b = 0; b < n; b += step) out.push_back({d, b, std::min(n, b + step)});
+    }
+    return out;
+}
+
+}  // namespace
+
+void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
+                       const KernelTable* kernels) {
+    const KernelTable& kernel = kernels ? *kernels : selectKernels();
     g.camera = camera;
     g.matrices = cameraMatrices(camera);
     g.forward = glm::vec3(g.matrices.forward);
@@ -63,57 +90,81 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     const ClipPlanes planes = makeClipPlanes(camera.znear, camera.infiniteFar() ? 0.0 : camera.zfar,
                                              camera.width, camera.height);
 
-    parallelFor(size_t(0), scene.draws.size(), [&](size_t d) {
+    // Per draw: matrices, and the outputs sized (main thread, cheap).
+    std::vector<glm::dmat4> objectToClip(scene.draws.size());
+    std::vector<glm::dmat3> normalToWorld(scene.draws.size());
+    for (size_t d = 0; d < scene.draws.size(); ++d) {
         const scene::Draw& draw = scene.draws[d];
         DrawTransforms& t = g.draws[d];
         t.objectToClip = glm::mat4(g.matrices.worldToClip * draw.world);
         glm::dmat4 rel = draw.world;
         rel[3] = glm::dvec4(glm::dvec3(draw.world[3]) - camera.eye, 1.0);
         t.objectToEyeWorld = glm::mat4(rel);
-        t.normalToWorld = glm::mat3(glm::transpose(glm::inverse(glm::dmat3(draw.world))));
+        normalToWorld[d] = glm::transpose(glm::inverse(glm::dmat3(draw.world)));
+        t.normalToWorld = glm::mat3(normalToWorld[d]);
         t.mirrored = draw.mirrored;
-
-        const scene::Primitive& prim = scene.primitives[draw.primitive];
-        std::vector<glm::vec4>& out = g.posClip[d];
-        out.resize(prim.positions.size());
         // In double, then rounded once: a float matrix on float positions 1e6 m from the
         // origin loses ~0.6 px; this keeps every clip coordinate within one rounding.
-        const glm::dmat4 objectToClip = g.matrices.worldToClip * draw.world;
-        for (size_t i = 0; i < prim.positions.size(); ++i)
-            out[i] = glm::vec4(objectToClip * glm::dvec4(glm::dvec3(prim.positions[i]), 1.0));
+        objectToClip[d] = g.matrices.worldToClip * draw.world;
+        const scene::Primitive& prim = scene.primitives[draw.primitive];
+        g.posClip[d].resize(prim.positions.size());
+        g.posEye[d].resize(prim.positions.size());
+        g.normalWorld[d].resize(prim.normals.size());
+        g.snapped[d].resize(prim.positions.size());
+        g.outcode[d].resize(prim.positions.size());
+        g.facing[d].resize(prim.triangleCount());
+    }
 
-        std::vector<glm::vec3>& eyeRel = g.posEye[d];
-        eyeRel.resize(prim.positions.size());
-        for (size_t i = 0; i < prim.positions.size(); ++i)
-            eyeRel[i] = glm::vec3(t.objectToEyeWorld * glm::vec4(prim.positions[i], 1.0f));
+    // Vertices: the transform kernel, then normals, snapping and outcodes, per range.
+    const std::vector<Range> vertexRanges = rangesOf(scene, false);
+    parallelFor(size_t(0), vertexRanges.size(), [&](size_t r) {
+        const Range& range = vertexRanges[r];
+        const size_t d = range.draw;
+        const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
+        std::vector<glm::vec4>& out = g.posClip[d];
+        TransformJob job;
+        job.positions = &prim.positions[range.begin].x;
+        job.count = range.end - range.begin;
+        job.objectToClip = &objectToClip[d][0][0];
+        job.objectToEye = &g.draws[d].objectToEyeWorld[0][0];
+        job.clip = &out[range.begin].x;
+        job.eye = &g.posEye[d][range.begin].x;
+        kernel.transformPositions(job);
+
         std::vector<glm::vec3>& normals = g.normalWorld[d];
-        normals.resize(prim.normals.size());
-        const glm::dmat3 normalToWorld = glm::transpose(glm::inverse(glm::dmat3(draw.world)));
-        for (size_t i = 0; i < prim.normals.size(); ++i) {
+        for (size_t i = range.begin; i < std::min(range.end, prim.normals.size()); ++i) {
             // In double: normals of length 1e-30 or 1e30 are valid directions, but their
             // float length under- or overflows.
-            const glm::dvec3 n = normalToWorld * glm::dvec3(prim.normals[i]);
+            const glm::dvec3 n = normalToWorld[d] * glm::dvec3(prim.normals[i]);
             const double len = glm::length(n);
             normals[i] = std::isfinite(len) && len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f);
         }
         // Snap and classify each vertex once; triangles share vertices ~2:1.
         std::vector<SubpixelXY>& snapped = g.snapped[d];
         std::vector<uint32_t>& outcode = g.outcode[d];
-        snapped.resize(out.size());
-        outcode.resize(out.size());
-        for (size_t i = 0; i < out.size(); ++i) {
+        for (size_t i = range.begin; i < range.end; ++i) {
             outcode[i] = clipOutcode(out[i], planes);
             const glm::vec4& c = out[i];
             if (!(outcode[i] & kOutUnsnappable) &&
                 !snapToSubpixel(clipToWindow(c.x, c.y, c.w, camera.width, camera.height), snapped[i]))
                 outcode[i] |= kOutUnsnappable;
         }
-        // The facing of every triangle, shared by culling (front end) and shading: the
-        // snapped area where all three vertices snap, else facing.h's homogeneous rule.
+    });
+
+    // Triangles: the facing of every one, shared by culling (front end) and shading: the
+    // snapped area where all three vertices snap, else facing.h's homogeneous rule.
+    const std::vector<Range> triangleRanges = rangesOf(scene, true);
+    parallelFor(size_t(0), triangleRanges.size(), [&](size_t r) {
+        const Range& range = triangleRanges[r];
+        const size_t d = range.draw;
+        const scene::Draw& draw = scene.draws[d];
+        const scene::Primitive& prim = scene.primitives[draw.primitive];
+        const std::vector<glm::vec4>& out = g.posClip[d];
+        const std::vector<SubpixelXY>& snapped = g.snapped[d];
+        const std::vector<uint32_t>& outcode = g.outcode[d];
         std::vector<uint8_t>& facing = g.facing[d];
-        facing.resize(prim.triangleCount());
-        for (uint32_t tri = 0; tri < prim.triangleCount(); ++tri) {
-            const uint32_t* idx = &prim.indices[size_t(tri) * 3];
+        for (size_t tri = range.begin; tri < range.end; ++tri) {
+            const uint32_t* idx = &prim.indices[tri * 3];
             if (!((outcode[idx[0]] | outcode[idx[1]] | outcode[idx[2]]) & kOutUnsnappable)) {
                 const int64_t area2 = snappedArea2(snapped[idx[0]], snapped[idx[1]], snapped[idx[2]]);
                 const bool front = (area2 < 0) != draw.mirrored;

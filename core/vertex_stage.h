@@ -12,6 +12,7 @@
 
 #include "core/camera.h"
 #include "core/types.h"
+#include "core/kernels.h"
 #include "scene/scene.h"
 
 namespace tessera {
@@ -55,9 +56,13 @@ struct FrameGeometry {
 
 /// Computes the camera matrices, per-draw transforms, lights and every clip-space vertex:
 /// clip = (projection * view * world) * (p, 1) in double, rounded to float once, so that
-/// every ISA and backend gets the same bits. Main thread; parallel over draws on the pool.
-FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera);
+/// every ISA and backend gets the same bits. Main thread; parallel over ranges of
+/// vertices (and then of triangles) of every draw, so one big mesh uses every worker.
+/// `kernels` picks the transform kernel (null: selectKernels()).
+FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera,
+                                const KernelTable* kernels = nullptr);
 /// The same into `g`, reusing its buffers from the last frame (no page faults per frame).
-void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g);
+void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
+                       const KernelTable* kernels = nullptr);
 
 }  // namespace tessera

@@ -9,6 +9,7 @@
 
 #include <ostream>
 
+#include "simd/avx2/vfloat8.h"
 #include "simd/avx2/vint8.h"
 #include "simd/avx2/vmask8.h"
 #include "simd/config.h"
@@ -70,6 +71,14 @@ TESSERA_FORCEINLINE vdouble8 max(vdouble8 a, vdouble8 b) {
 /// Exact: every int32 is a double.
 TESSERA_FORCEINLINE vdouble8 toDouble(vint8 a) {
     return {_mm256_cvtepi32_pd(_mm256_castsi256_si128(a.v)), _mm256_cvtepi32_pd(_mm256_extracti128_si256(a.v, 1))};
+}
+/// Exact: every float is a double.
+TESSERA_FORCEINLINE vdouble8 toDouble(vfloat8 a) {
+    return {_mm256_cvtps_pd(_mm256_castps256_ps128(a.v)), _mm256_cvtps_pd(_mm256_extractf128_ps(a.v, 1))};
+}
+/// Rounds to nearest even (the default MXCSR), as float(double) does.
+TESSERA_FORCEINLINE vfloat8 toFloat(vdouble8 a) {
+    return _mm256_set_m128(_mm256_cvtpd_ps(a.hi), _mm256_cvtpd_ps(a.lo));
 }
 /// The two 4-lane 64-bit masks narrowed to one 8-lane 32-bit mask.
 TESSERA_FORCEINLINE vmask8 operator>(vdouble8 a, vdouble8 b) {

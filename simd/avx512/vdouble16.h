@@ -9,6 +9,7 @@
 #include <ostream>
 
 #include "simd/avx512/intrinsics.h"
+#include "simd/avx512/vfloat16.h"
 #include "simd/avx512/vint16.h"
 #include "simd/avx512/vmask16.h"
 #include "simd/config.h"
@@ -69,6 +70,16 @@ TESSERA_FORCEINLINE vdouble16 max(vdouble16 a, vdouble16 b) {
 /// Exact: every int32 is a double.
 TESSERA_FORCEINLINE vdouble16 toDouble(vint16 a) {
     return {_mm512_cvtepi32_pd(_mm512_castsi512_si256(a.v)), _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(a.v, 1))};
+}
+/// Exact: every float is a double.
+TESSERA_FORCEINLINE vdouble16 toDouble(vfloat16 a) {
+    const __m256 hi = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(a.v), 1));
+    return {_mm512_cvtps_pd(_mm512_castps512_ps256(a.v)), _mm512_cvtps_pd(hi)};
+}
+/// Rounds to nearest even (the default MXCSR), as float(double) does.
+TESSERA_FORCEINLINE vfloat16 toFloat(vdouble16 a) {
+    const __m512d lo = _mm512_castps_pd(_mm512_castps256_ps512(_mm512_cvtpd_ps(a.lo)));
+    return _mm512_castpd_ps(_mm512_insertf64x4(lo, _mm256_castps_pd(_mm512_cvtpd_ps(a.hi)), 1));
 }
 TESSERA_FORCEINLINE vmask16 operator>(vdouble16 a, vdouble16 b) {
     const __mmask8 l = _mm512_cmp_pd_mask(a.lo, b.lo, _CMP_GT_OQ);

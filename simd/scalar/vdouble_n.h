@@ -2,14 +2,16 @@
 //
 // simd/scalar/vdouble_n.h — portable N-lane double vector, lane-matched to vfloat_n<N> and
 // vmask_n<N> (lane i of a vdouble is pixel i of the float vectors beside it). Only what the
-// depth test needs: broadcast, +, *, min, max, ">" and the loads and stores. IEEE double,
-// round to nearest, so the SIMD variants give the same lanes bit for bit. The scalar
-// variant's vdoublex (N = 8) and the tests' oracle. Include through simd/simd.h only.
+// depth test and the vertex transform need: broadcast, +, *, min, max, ">", conversions,
+// loads and stores. IEEE double, round to nearest, so the SIMD variants give the same
+// lanes bit for bit. The scalar variant's vdoublex (N = 8) and the tests' oracle.
+// Include through simd/simd.h only.
 #pragma once
 
 #include <ostream>
 
 #include "simd/config.h"
+#include "simd/scalar/vfloat_n.h"
 #include "simd/scalar/vint_n.h"
 #include "simd/scalar/vmask_n.h"
 
@@ -80,7 +82,21 @@ struct vdouble_n {
     }
 };
 
-/// Exact: every int32 is a double. (A free template: found through vint_n's namespace.)
+/// Exact: every float is a double.
+template <int N>
+TESSERA_FORCEINLINE vdouble_n<N> toDouble(vfloat_n<N> a) {
+    vdouble_n<N> r;
+    for (int i = 0; i < N; ++i) r.v[i] = double(a[i]);
+    return r;
+}
+/// Rounds to nearest even, as float(double) does (overflow gives +-inf, NaN stays NaN).
+template <int N>
+TESSERA_FORCEINLINE vfloat_n<N> toFloat(vdouble_n<N> a) {
+    alignas(64) float lanes[N];
+    for (int i = 0; i < N; ++i) lanes[i] = float(a.v[i]);
+    return vfloat_n<N>::loadu(lanes);
+}
+/// Exact: every int32 is a double. (Free templates: found through their argument types.)
 template <int N>
 TESSERA_FORCEINLINE vdouble_n<N> toDouble(vint_n<N> a) {
     vdouble_n<N> r;

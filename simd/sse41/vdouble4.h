@@ -10,6 +10,7 @@
 #include <ostream>
 
 #include "simd/config.h"
+#include "simd/sse41/vfloat4.h"
 #include "simd/sse41/vint4.h"
 #include "simd/sse41/vmask4.h"
 
@@ -72,6 +73,12 @@ TESSERA_FORCEINLINE vdouble4 max(vdouble4 a, vdouble4 b) {
 TESSERA_FORCEINLINE vdouble4 toDouble(vint4 a) {
     return {_mm_cvtepi32_pd(a.v), _mm_cvtepi32_pd(_mm_unpackhi_epi64(a.v, a.v))};
 }
+/// Exact: every float is a double.
+TESSERA_FORCEINLINE vdouble4 toDouble(vfloat4 a) {
+    return {_mm_cvtps_pd(a.v), _mm_cvtps_pd(_mm_movehl_ps(a.v, a.v))};
+}
+/// Rounds to nearest even (the default MXCSR), as float(double) does.
+TESSERA_FORCEINLINE vfloat4 toFloat(vdouble4 a) { return _mm_movelh_ps(_mm_cvtpd_ps(a.lo), _mm_cvtpd_ps(a.hi)); }
 /// The two 2-lane 64-bit masks narrowed to one 4-lane 32-bit mask.
 TESSERA_FORCEINLINE vmask4 operator>(vdouble4 a, vdouble4 b) {
     const __m128 l = _mm_castpd_ps(_mm_cmpgt_pd(a.lo, b.lo));

@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: Apache-2.0
+//
+// transform_test.cpp — tests core/transform_isa.cpp (stage 1's kernel) and the vertex
+// stage around it: on every ISA the CPU supports, clip and eye-relative positions equal
+// glm's own expressions (double matrix times double point rounded once; float matrix times
+// float point) bit for bit, for random points from 1e-4 to 1e6 in size, random matrices and
+// counts that leave a scalar tail; and transformVertices splits a big mesh into ranges
+// without changing a bit, on any thread count.
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/kernels.h"
+#include "core/scheduler.h"
+#include "core/vertex_stage.h"
+#include "scene/procedural.h"
+#include "simd/cpu_features.h"
+
+namespace tessera {
+namespace {
+
+std::vector<Isa> isasToTest() {
+    std::vector<Isa> out;
+    for (const Isa isa : compiledIsas())
+        if (isSupported(isa)) out.push_back(isa);
+    return out;
+}
+
+template <typename T>
+bool sameBits(const T* a, const T* b, size_t n) {
+    return std::memcmp(a, b, n * sizeof(T)) == 0;
+}
+
+TEST(TransformKernel, EveryIsaGivesGlmsBitsForRandomPointsAndMatrices) {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    std::uniform_int_distribution<int> exponent(-4, 6);
+    for (int trial = 0; trial < 20; ++trial) {
+        const size_t count = 1000 + size_t(trial) * 37;  // every tail length of 4, 8 and 16 lanes
+        std::vector<glm::vec3> p(count);
+        for (glm::vec3& v : p)
+            for (int k = 0; k < 3; ++k) v[k] = float(unit(rng) * std::pow(10.0, exponent(rng)));
+        glm::dmat4 m;
+        glm::mat4 e;
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) {
+                m[c][r] = unit(rng) * std::pow(10.0, exponent(rng) / 2);
+                e[c][r] = float(unit(rng) * 3.0);
+            }
+        std::vector<glm::vec4> wantClip(count);
+        std::vector<glm::vec3> wantEye(count);
+        for (size_t i = 0; i < count; ++i) {
+            wantClip[i] = glm::vec4(m * glm::dvec4(glm::dvec3(p[i]), 1.0));
+            wantEye[i] = glm::vec3(e * glm::vec4(p[i], 1.0f));
+        }
+        for (const Isa isa : isasToTest()) {
+            std::vector<glm::vec4> clip(count, glm::vec4(-1.0f));
+            std::vector<glm::vec3> eye(count, glm::vec3(-1.0f));
+            TransformJob job{&p[0].x, count, &m[0][0], &e[0][0], &clip[0].x, &eye[0].x};
+            selectKernels(isa).transformPositions(job);
+            EXPECT_TRUE(sameBits(&clip[0].x, &wantClip[0].x, count * 4)) << isaName(isa) << " trial " << trial;
+            EXPECT_TRUE(sameBits(&eye[0].x, &wantEye[0].x, count * 3)) << isaName(isa) << " trial " << trial;
+        }
+    }
+}
+
+TEST(TransformKernel, RangesAndThreadsChangeNoBit) {
+    // One draw of ~200k vertices (13 ranges) plus the demo's draws.
+    scene::Scene s = scene::makeBuiltinScene("sphere:400000");
+    CameraSetup camera = resolveCamera(s, CameraFlags{}, 640, 360);
+    FrameGeometry ref;
+    {
+        ThreadCap cap(1);
+        transformVertices(s, camera, ref, &selectKernels(Isa::Scalar));
+    }
+    ASSERT_EQ(ref.posClip.size(), 1u);
+    ASSERT_GT(ref.posClip[0].size(), 100000u);
+    const scene::Primitive& prim = s.primitives[s.draws[0].primitive];
+    const glm::dmat4 m = ref.matrices.worldToClip * s.draws[0].world;
+    for (size_t i = 0; i < prim.positions.size(); i += 997) {
+        const glm::vec4 want(m * glm::dvec4(glm::dvec3(prim.positions[i]), 1.0));
+        ASSERT_EQ(std::memcmp(&ref.posClip[0][i], &want, sizeof want), 0) << "vertex " << i;
+    }
+    for (const Isa isa : isasToTest())
+        for (const int threads : {2, 3, 8}) {
+            ThreadCap cap(threads);
+            FrameGeometry g;
+            transformVertices(s, camera, g, &selectKernels(isa));
+            EXPECT_TRUE(sameBits(&g.posClip[0][0].x, &ref.posClip[0][0].x, ref.posClip[0].size() * 4));
+            EXPECT_TRUE(sameBits(&g.posEye[0][0].x, &ref.posEye[0][0].x, ref.posEye[0].size() * 3));
+            EXPECT_TRUE(sameBits(&g.normalWorld[0][0].x, &ref.normalWorld[0][0].x, ref.normalWorld[0].size() * 3));
+            EXPECT_TRUE(g.outcode == ref.outcode);
+            EXPECT_TRUE(g.facing == ref.facing) << isaName(isa) << " " << threads << " threads";
+            EXPECT_TRUE(sameBits(g.snapped[0].data(), ref.snapped[0].data(), ref.snapped[0].size()));
+        }
+}
+
+}  // namespace
+}  // namespace tessera
