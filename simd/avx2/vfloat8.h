@@ -49,6 +49,19 @@ struct vfloat8 {
 /// `p` 32-byte aligned.
 TESSERA_FORCEINLINE void store(float* p, vfloat8 a) { _mm256_store_ps(p, a.v); }
 TESSERA_FORCEINLINE void storeu(float* p, vfloat8 a) { _mm256_storeu_ps(p, a.v); }
+/// p[4i + 0..3] = a[i], b[i], c[i], d[i] for every lane i: four planes stored as RGBA pixels
+/// (4 * kLanes floats from p, no alignment needed). A transpose in registers on SIMD ISAs.
+TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat8 a, vfloat8 b, vfloat8 c, vfloat8 d) {
+    // Per 128-bit half: a 4x4 transpose (pixels 0-3 low, 4-7 high), then the halves reordered.
+    const __m256 t0 = _mm256_unpacklo_ps(a.v, b.v), t1 = _mm256_unpackhi_ps(a.v, b.v);
+    const __m256 t2 = _mm256_unpacklo_ps(c.v, d.v), t3 = _mm256_unpackhi_ps(c.v, d.v);
+    const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+    const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+    _mm256_storeu_ps(p, _mm256_permute2f128_ps(u0, u1, 0x20));
+    _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(u2, u3, 0x20));
+    _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(u0, u1, 0x31));
+    _mm256_storeu_ps(p + 24, _mm256_permute2f128_ps(u2, u3, 0x31));
+}
 /// Writes only the lanes set in `m`; the others are neither written nor fault (vmaskmovps).
 TESSERA_FORCEINLINE void store(vmask8 m, float* p, vfloat8 a) {
     _mm256_maskstore_ps(p, m.asInt(), a.v);
@@ -106,6 +119,17 @@ TESSERA_FORCEINLINE vint8 toIntRound(vfloat8 a) { return _mm256_cvtps_epi32(a.v)
 TESSERA_FORCEINLINE vfloat8 toFloat(vint8 a) { return _mm256_cvtepi32_ps(a.v); }
 TESSERA_FORCEINLINE vint8 asInt(vfloat8 a) { return _mm256_castps_si256(a.v); }
 TESSERA_FORCEINLINE vfloat8 asFloat(vint8 a) { return _mm256_castsi256_ps(a.v); }
+/// The biased exponent field (bits 30..23) of each lane, 0..255: 0 for zeros and denormals,
+/// 255 for infinities and NaNs. With significand(), the frexp of a normal float (log, pow).
+TESSERA_FORCEINLINE vint8 exponentField(vfloat8 a) {
+    return _mm256_and_si256(_mm256_srli_epi32(_mm256_castps_si256(a.v), 23), _mm256_set1_epi32(0xff));
+}
+/// |a| with its exponent field set to 127: in [1, 2) for a normal float, a == +-significand(a)
+/// * 2^(exponentField(a) - 127); 1 + fraction for zeros and denormals.
+TESSERA_FORCEINLINE vfloat8 significand(vfloat8 a) {
+    const __m256i bits = _mm256_and_si256(_mm256_castps_si256(a.v), _mm256_set1_epi32(0x007fffff));
+    return _mm256_castsi256_ps(_mm256_or_si256(bits, _mm256_set1_epi32(0x3f800000)));
+}
 
 // --- Comparison and select (ordered: false if either is NaN, except !=) ---
 TESSERA_FORCEINLINE vmask8 operator==(vfloat8 a, vfloat8 b) {
@@ -129,6 +153,13 @@ TESSERA_FORCEINLINE vmask8 operator>=(vfloat8 a, vfloat8 b) {
 /// Lane i = m[i] ? t[i] : f[i].
 TESSERA_FORCEINLINE vfloat8 select(vmask8 m, vfloat8 t, vfloat8 f) {
     return _mm256_blendv_ps(f.v, t.v, m.v);
+}
+
+// --- Exponent bits (simd/math.h) ---
+/// 2^n, exact for -126 <= n <= 127; +0 below, +inf above (no denormals: see simd/math.h).
+TESSERA_FORCEINLINE vfloat8 exp2i(vint8 n) {
+    const vfloat8 pow2 = asFloat((n + vint8(127)) << 23);
+    return select(n < vint8(-126), vfloat8(0.0f), select(n > vint8(127), vfloat8(__builtin_inff()), pow2));
 }
 
 // --- Debug printing ---

@@ -49,6 +49,21 @@ struct vfloat16 {
 /// `p` 64-byte aligned.
 TESSERA_FORCEINLINE void store(float* p, vfloat16 a) { _mm512_store_ps(p, a.v); }
 TESSERA_FORCEINLINE void storeu(float* p, vfloat16 a) { _mm512_storeu_ps(p, a.v); }
+/// p[4i + 0..3] = a[i], b[i], c[i], d[i] for every lane i: four planes stored as RGBA pixels
+/// (4 * kLanes floats from p, no alignment needed). A transpose in registers on SIMD ISAs.
+TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat16 a, vfloat16 b, vfloat16 c, vfloat16 d) {
+    // Per 128-bit quarter q: a 4x4 transpose, u_j.q = pixel 4q + j; then the quarters reordered.
+    const __m512 t0 = _mm512_unpacklo_ps(a.v, b.v), t1 = _mm512_unpackhi_ps(a.v, b.v);
+    const __m512 t2 = _mm512_unpacklo_ps(c.v, d.v), t3 = _mm512_unpackhi_ps(c.v, d.v);
+    const __m512 u0 = _mm512_shuffle_ps(t0, t2, 0x44), u1 = _mm512_shuffle_ps(t0, t2, 0xEE);
+    const __m512 u2 = _mm512_shuffle_ps(t1, t3, 0x44), u3 = _mm512_shuffle_ps(t1, t3, 0xEE);
+    const __m512 v0 = _mm512_shuffle_f32x4(u0, u1, 0x44), v1 = _mm512_shuffle_f32x4(u2, u3, 0x44);  // q 0, 1
+    const __m512 v2 = _mm512_shuffle_f32x4(u0, u1, 0xEE), v3 = _mm512_shuffle_f32x4(u2, u3, 0xEE);  // q 2, 3
+    _mm512_storeu_ps(p, _mm512_shuffle_f32x4(v0, v1, 0x88));
+    _mm512_storeu_ps(p + 16, _mm512_shuffle_f32x4(v0, v1, 0xDD));
+    _mm512_storeu_ps(p + 32, _mm512_shuffle_f32x4(v2, v3, 0x88));
+    _mm512_storeu_ps(p + 48, _mm512_shuffle_f32x4(v2, v3, 0xDD));
+}
 /// Writes only the lanes set in `m`; the others are neither written nor fault.
 TESSERA_FORCEINLINE void store(vmask16 m, float* p, vfloat16 a) {
     _mm512_mask_storeu_ps(p, m.v, a.v);
@@ -104,6 +119,17 @@ TESSERA_FORCEINLINE vint16 toIntRound(vfloat16 a) { return _mm512_cvtps_epi32(a.
 TESSERA_FORCEINLINE vfloat16 toFloat(vint16 a) { return _mm512_cvtepi32_ps(a.v); }
 TESSERA_FORCEINLINE vint16 asInt(vfloat16 a) { return _mm512_castps_si512(a.v); }
 TESSERA_FORCEINLINE vfloat16 asFloat(vint16 a) { return _mm512_castsi512_ps(a.v); }
+/// The biased exponent field (bits 30..23) of each lane, 0..255: 0 for zeros and denormals,
+/// 255 for infinities and NaNs. With significand(), the frexp of a normal float (log, pow).
+TESSERA_FORCEINLINE vint16 exponentField(vfloat16 a) {
+    return _mm512_and_si512(_mm512_srli_epi32(_mm512_castps_si512(a.v), 23), _mm512_set1_epi32(0xff));
+}
+/// |a| with its exponent field set to 127: in [1, 2) for a normal float, a == +-significand(a)
+/// * 2^(exponentField(a) - 127); 1 + fraction for zeros and denormals.
+TESSERA_FORCEINLINE vfloat16 significand(vfloat16 a) {
+    const __m512i bits = _mm512_and_si512(_mm512_castps_si512(a.v), _mm512_set1_epi32(0x007fffff));
+    return _mm512_castsi512_ps(_mm512_or_si512(bits, _mm512_set1_epi32(0x3f800000)));
+}
 
 // --- Comparison and select (ordered: false if either is NaN, except !=) ---
 TESSERA_FORCEINLINE vmask16 operator==(vfloat16 a, vfloat16 b) {
@@ -127,6 +153,13 @@ TESSERA_FORCEINLINE vmask16 operator>=(vfloat16 a, vfloat16 b) {
 /// Lane i = m[i] ? t[i] : f[i].
 TESSERA_FORCEINLINE vfloat16 select(vmask16 m, vfloat16 t, vfloat16 f) {
     return _mm512_mask_blend_ps(m.v, f.v, t.v);
+}
+
+// --- Exponent bits (simd/math.h) ---
+/// 2^n, exact for -126 <= n <= 127; +0 below, +inf above (no denormals: see simd/math.h).
+TESSERA_FORCEINLINE vfloat16 exp2i(vint16 n) {
+    const vfloat16 pow2 = asFloat((n + vint16(127)) << 23);
+    return select(n < vint16(-126), vfloat16(0.0f), select(n > vint16(127), vfloat16(__builtin_inff()), pow2));
 }
 
 // --- Debug printing ---

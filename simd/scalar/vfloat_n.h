@@ -58,6 +58,16 @@ struct vfloat_n {
     friend TESSERA_FORCEINLINE void storeu(float* p, vfloat_n a) {
         for (int i = 0; i < N; ++i) p[i] = a.v[i];
     }
+    /// p[4i + 0..3] = a[i], b[i], c[i], d[i] for every lane i: four planes stored as RGBA pixels
+    /// (4 * kLanes floats from p, no alignment needed). A transpose in registers on SIMD ISAs.
+    friend TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat_n a, vfloat_n b, vfloat_n c, vfloat_n d) {
+        for (int i = 0; i < N; ++i) {
+            p[4 * i] = a.v[i];
+            p[4 * i + 1] = b.v[i];
+            p[4 * i + 2] = c.v[i];
+            p[4 * i + 3] = d.v[i];
+        }
+    }
     /// Writes only the lanes set in `m`; the others are neither read nor written.
     friend TESSERA_FORCEINLINE void store(vmask_n<N> m, float* p, vfloat_n a) {
         for (int i = 0; i < N; ++i)
@@ -144,6 +154,20 @@ struct vfloat_n {
         for (int i = 0; i < N; ++i) r.v[i] = __builtin_bit_cast(int32_t, a.v[i]);
         return r;
     }
+    /// The biased exponent field (bits 30..23) of each lane, 0..255: 0 for zeros and denormals,
+    /// 255 for infinities and NaNs. With significand(), the frexp of a normal float (log, pow).
+    friend TESSERA_FORCEINLINE vint_n<N> exponentField(vfloat_n a) {
+        vint_n<N> r;
+        for (int i = 0; i < N; ++i) r.v[i] = int32_t(__builtin_bit_cast(uint32_t, a.v[i]) >> 23 & 0xffu);
+        return r;
+    }
+    /// |a| with its exponent field set to 127: in [1, 2) for a normal float, a == +-significand(a)
+    /// * 2^(exponentField(a) - 127); 1 + fraction for zeros and denormals.
+    friend TESSERA_FORCEINLINE vfloat_n significand(vfloat_n a) {
+        for (int i = 0; i < N; ++i)
+            a.v[i] = __builtin_bit_cast(float, (__builtin_bit_cast(uint32_t, a.v[i]) & 0x007fffffu) | 0x3f800000u);
+        return a;
+    }
 
     // --- Comparison and select (ordered: false if either is NaN, except !=) ---
     friend TESSERA_FORCEINLINE vmask_n<N> operator==(vfloat_n a, vfloat_n b) {
@@ -190,6 +214,16 @@ template <int N>
 TESSERA_FORCEINLINE vfloat_n<N> asFloat(vint_n<N> a) {
     vfloat_n<N> r;
     for (int i = 0; i < N; ++i) r.v[i] = __builtin_bit_cast(float, a.v[i]);
+    return r;
+}
+/// 2^n, exact for -126 <= n <= 127; +0 below, +inf above (no denormals: see simd/math.h).
+template <int N>
+TESSERA_FORCEINLINE vfloat_n<N> exp2i(vint_n<N> n) {
+    vfloat_n<N> r;
+    for (int i = 0; i < N; ++i)
+        r.v[i] = n.v[i] < -126 ? 0.0f
+                 : n.v[i] > 127 ? __builtin_inff()
+                                : __builtin_bit_cast(float, uint32_t(n.v[i] + 127) << 23);
     return r;
 }
 /// Lane i = base[idx[i]]; every index must be in range.

@@ -48,6 +48,16 @@ struct vfloat4 {
 /// `p` 16-byte aligned.
 TESSERA_FORCEINLINE void store(float* p, vfloat4 a) { _mm_store_ps(p, a.v); }
 TESSERA_FORCEINLINE void storeu(float* p, vfloat4 a) { _mm_storeu_ps(p, a.v); }
+/// p[4i + 0..3] = a[i], b[i], c[i], d[i] for every lane i: four planes stored as RGBA pixels
+/// (4 * kLanes floats from p, no alignment needed). A transpose in registers on SIMD ISAs.
+TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat4 a, vfloat4 b, vfloat4 c, vfloat4 d) {
+    __m128 r0 = a.v, r1 = b.v, r2 = c.v, r3 = d.v;
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    _mm_storeu_ps(p, r0);
+    _mm_storeu_ps(p + 4, r1);
+    _mm_storeu_ps(p + 8, r2);
+    _mm_storeu_ps(p + 12, r3);
+}
 /// Writes only the lanes set in `m`; the others are neither read nor written (emulated).
 TESSERA_FORCEINLINE void store(vmask4 m, float* p, vfloat4 a) {
     alignas(16) float lanes[4];
@@ -106,6 +116,17 @@ TESSERA_FORCEINLINE vint4 toIntRound(vfloat4 a) { return _mm_cvtps_epi32(a.v); }
 TESSERA_FORCEINLINE vfloat4 toFloat(vint4 a) { return _mm_cvtepi32_ps(a.v); }
 TESSERA_FORCEINLINE vint4 asInt(vfloat4 a) { return _mm_castps_si128(a.v); }
 TESSERA_FORCEINLINE vfloat4 asFloat(vint4 a) { return _mm_castsi128_ps(a.v); }
+/// The biased exponent field (bits 30..23) of each lane, 0..255: 0 for zeros and denormals,
+/// 255 for infinities and NaNs. With significand(), the frexp of a normal float (log, pow).
+TESSERA_FORCEINLINE vint4 exponentField(vfloat4 a) {
+    return _mm_and_si128(_mm_srli_epi32(_mm_castps_si128(a.v), 23), _mm_set1_epi32(0xff));
+}
+/// |a| with its exponent field set to 127: in [1, 2) for a normal float, a == +-significand(a)
+/// * 2^(exponentField(a) - 127); 1 + fraction for zeros and denormals.
+TESSERA_FORCEINLINE vfloat4 significand(vfloat4 a) {
+    const __m128i bits = _mm_and_si128(_mm_castps_si128(a.v), _mm_set1_epi32(0x007fffff));
+    return _mm_castsi128_ps(_mm_or_si128(bits, _mm_set1_epi32(0x3f800000)));
+}
 
 // --- Comparison and select (ordered: false if either is NaN, except !=) ---
 TESSERA_FORCEINLINE vmask4 operator==(vfloat4 a, vfloat4 b) { return _mm_cmpeq_ps(a.v, b.v); }
@@ -117,6 +138,13 @@ TESSERA_FORCEINLINE vmask4 operator>=(vfloat4 a, vfloat4 b) { return _mm_cmpge_p
 /// Lane i = m[i] ? t[i] : f[i].
 TESSERA_FORCEINLINE vfloat4 select(vmask4 m, vfloat4 t, vfloat4 f) {
     return _mm_blendv_ps(f.v, t.v, m.v);
+}
+
+// --- Exponent bits (simd/math.h) ---
+/// 2^n, exact for -126 <= n <= 127; +0 below, +inf above (no denormals: see simd/math.h).
+TESSERA_FORCEINLINE vfloat4 exp2i(vint4 n) {
+    const vfloat4 pow2 = asFloat((n + vint4(127)) << 23);
+    return select(n < vint4(-126), vfloat4(0.0f), select(n > vint4(127), vfloat4(__builtin_inff()), pow2));
 }
 
 // --- Debug printing ---

@@ -51,6 +51,25 @@ TESSERA_ISA_TEST(VFloat, LoadsAndStores) {
     });
 }
 
+TESSERA_ISA_TEST(VFloat, StoreInterleaved4) {
+    const Inputs& in = inputs();
+    for (size_t i = 0; i + kLanes < kInputs; i += kLanes) {
+        std::array<float, 4 * kLanes + 2> buffer;
+        buffer.fill(-7.0f);
+        storeInterleaved4(buffer.data() + 1, vfloatx::load(&in.fa[i]), vfloatx::load(&in.fb[i]),
+                          vfloatx::load(&in.fc[i]), vfloatx::loadu(&in.fa[i + 1]));
+        ASSERT_EQ(buffer.front(), -7.0f);   // no write before or after the 4 * kLanes floats
+        ASSERT_EQ(buffer.back(), -7.0f);
+        for (int l = 0; l < kLanes; ++l) {
+            const size_t k = i + size_t(l);
+            ASSERT_EQ(bitsOf(buffer[1 + 4 * l]), bitsOf(in.fa[k])) << "lane " << l;
+            ASSERT_EQ(bitsOf(buffer[2 + 4 * l]), bitsOf(in.fb[k])) << "lane " << l;
+            ASSERT_EQ(bitsOf(buffer[3 + 4 * l]), bitsOf(in.fc[k])) << "lane " << l;
+            ASSERT_EQ(bitsOf(buffer[4 + 4 * l]), bitsOf(in.fa[k + 1])) << "lane " << l;
+        }
+    }
+}
+
 TESSERA_ISA_TEST(VFloat, Gather) {
     expectSameAsScalar("gather", [](auto t, size_t i) {
         return gather(inputs().floatTable, t.gatherIdx(i));
@@ -131,6 +150,28 @@ TESSERA_ISA_TEST(VFloat, Conversions) {
     expectSameAsScalar("asInt", [](auto t, size_t i) { return asInt(t.fa(i)); });
     expectSameAsScalar("toFloat", [](auto t, size_t i) { return toFloat(t.ia(i)); });
     expectSameAsScalar("asFloat", [](auto t, size_t i) { return asFloat(t.ia(i)); });
+}
+
+TESSERA_ISA_TEST(VFloat, ExponentBits) {
+    expectSameAsScalar("exponentField", [](auto t, size_t i) { return exponentField(t.fa(i)); });
+    expectSameAsScalar("significand", [](auto t, size_t i) { return significand(t.fa(i)); });
+    expectSameAsScalar("exp2i", [](auto t, size_t i) { return exp2i(t.ia(i)); });
+    expectSameAsScalar("exp2i(-256 .. 255)", [](auto t, size_t i) { return exp2i((t.ia(i) & 511) - 256); });
+    // Spelled out: frexp-like for normals, the raw field for zeros and denormals.
+    EXPECT_EQ(exponentField(vfloatx(1.0f))[0], 127);
+    EXPECT_EQ(exponentField(vfloatx(-0.75f))[0], 126);
+    EXPECT_EQ(exponentField(vfloatx(floatOf(1)))[0], 0);
+    EXPECT_EQ(exponentField(vfloatx(kNan))[0], 255);
+    EXPECT_EQ(significand(vfloatx(-0.75f))[0], 1.5f);
+    EXPECT_EQ(significand(vfloatx(0.0f))[0], 1.0f);
+    EXPECT_EQ(significand(vfloatx(3.0f * 0x1p-100f))[0], 1.5f);
+    EXPECT_EQ(exp2i(vintx(0))[0], 1.0f);
+    EXPECT_EQ(exp2i(vintx(-126))[0], 0x1p-126f);
+    EXPECT_EQ(exp2i(vintx(127))[0], 0x1p127f);
+    EXPECT_EQ(bitsOf(exp2i(vintx(-127))[0]), 0u);
+    EXPECT_EQ(exp2i(vintx(128))[0], kInf);
+    EXPECT_EQ(exp2i(vintx(INT32_MIN))[0], 0.0f);
+    EXPECT_EQ(exp2i(vintx(INT32_MAX))[0], kInf);
 }
 
 TESSERA_ISA_TEST(VFloat, ComparisonAndSelect) {
