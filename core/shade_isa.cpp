@@ -12,6 +12,7 @@
 
 #include "core/kernels.h"
 #include "core/shade_data.h"
+#include "simd/math.h"
 #include "simd/simd.h"
 
 namespace tessera::TESSERA_ISA_NS {
@@ -44,15 +45,6 @@ TESSERA_FORCEINLINE vfloatx clamp01(vfloatx v) {
     return select(v > vfloatx(1.0f), vfloatx(1.0f), v);
 }
 TESSERA_FORCEINLINE vfloatx maxZero(vfloatx v) { return select(v > vfloatx(0.0f), v, vfloatx(0.0f)); }
-
-// pow per lane through the C library: exact to libm's rounding, and lane-independent.
-TESSERA_FORCEINLINE vfloatx powLanes(vfloatx base, vfloatx exponent) {
-    alignas(64) float b[kLanes], e[kLanes];
-    storeu(b, base);
-    storeu(e, exponent);
-    for (int i = 0; i < kLanes; ++i) b[i] = powf(b[i], e[i]);
-    return vfloatx::loadu(b);
-}
 
 // Material terms per lane, gathered by material index.
 struct MaterialLanes {
@@ -88,7 +80,8 @@ TESSERA_FORCEINLINE vec3x blinnPhong(const vec3x& n, vfloatx nLen, const vec3x& 
     const vfloatx bLen = sqrt(dot(b, b));
     const vmaskx specOk = ok & (nDotL > vfloatx(0.0f)) & (eLen > vfloatx(0.0f)) & (bLen > vfloatx(0.0f));
     const vfloatx cosHalf = maxZero(dot(n, b) / (safeN * select(specOk, bLen, vfloatx(1.0f))));
-    const vfloatx spec = select(specOk, powLanes(cosHalf, exponent), vfloatx(0.0f));
+    // simd/math.h: the same bits on every ISA, within 2e-7 (1 + |e log2 x|) of the exact power.
+    const vfloatx spec = select(specOk, simd::pow(cosHalf, exponent), vfloatx(0.0f));
     const vfloatx d = select(ok, diffuse, vfloatx(0.0f));
     return {radiance.x * (rDiffuse.x * d + rSpecular.x * spec), radiance.y * (rDiffuse.y * d + rSpecular.y * spec),
             radiance.z * (rDiffuse.z * d + rSpecular.z * spec)};
