@@ -2,7 +2,8 @@
 //
 // shade_isa.cpp — stage 6 kernel, compiled once per ISA: deferred Blinn-Phong for kLanes
 // pixels of a row at a time. Every lane gathers its own triangle, vertices and material
-// (shade_data.h), so a pixel's colour depends only on its (instId, primId, x, y) — never on
+// (shade_data.h; a row group showing one instance reads its draw and material once, the same
+// values), so a pixel's colour depends only on its (instId, primId, x, y) — never on
 // its neighbours — and the rasterizer and the ray caster, shading through this same kernel,
 // give bit-identical colour on every pixel where they agree. Lanes whose material is
 // textured are shaded by the scalar reference (shade.cpp) instead, decided per lane.
@@ -64,6 +65,18 @@ TESSERA_FORCEINLINE MaterialLanes gatherMaterial(const ShadeMaterial* m, vintx i
     r.emitted = {g(11), g(12), g(13)};
     return r;
 }
+// The same terms when every lane has one material (one draw): broadcasts, no gathers.
+TESSERA_FORCEINLINE MaterialLanes broadcastMaterial(const ShadeMaterial& m) {
+    const float* f = reinterpret_cast<const float*>(&m);
+    MaterialLanes r;
+    r.diffuse = broadcast3(f + 0);
+    r.ambient = broadcast3(f + 3);
+    r.specular0 = vfloatx(f[6]);
+    r.specular1 = broadcast3(f + 7);
+    r.exponent = vfloatx(f[10]);
+    r.emitted = broadcast3(f + 11);
+    return r;
+}
 
 // The contract's Blinn-Phong term of one light (blinn_phong.h, lane by lane).
 TESSERA_FORCEINLINE vec3x blinnPhong(const vec3x& n, vfloatx nLen, const vec3x& toLight, vfloatx lLen,
@@ -110,28 +123,51 @@ void shadeBinT(const ShadeBinJob& job) {
         for (int x0 = job.x0; x0 < job.x1; x0 += kLanes) {
             const int n = job.x1 - x0 < kLanes ? job.x1 - x0 : kLanes;
             const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
+            const bool full = n == kLanes;
             alignas(64) int32_t instBuf[kLanes], primBuf[kLanes];
-            for (int i = 0; i < kLanes; ++i) {
-                instBuf[i] = i < n ? int32_t(job.instId[row + size_t(i)]) : -1;
-                primBuf[i] = i < n ? int32_t(job.primId[row + size_t(i)]) : 0;
+            if (full) {  // ids straight from the VB; a partial group pads with background
+                storeu(instBuf, vintx::loadu(reinterpret_cast<const int32_t*>(job.instId + row)));
+                storeu(primBuf, vintx::loadu(reinterpret_cast<const int32_t*>(job.primId + row)));
+            } else {
+                for (int i = 0; i < kLanes; ++i) {
+                    instBuf[i] = i < n ? int32_t(job.instId[row + size_t(i)]) : -1;
+                    primBuf[i] = i < n ? int32_t(job.primId[row + size_t(i)]) : 0;
+                }
             }
             const vintx inst = vintx::loadu(instBuf);
             const vmaskx covered = inst != vintx(-1);
+            const uint32_t coveredBits = movemask(covered);
             alignas(64) float out[12][kLanes];
-            if (none(covered)) {
+            if (coveredBits == 0) {
                 for (int c = 0; c < 12; ++c) storeu(out[c], vfloatx(0.0f));
             } else {
-                const vintx safeInst = select(covered, inst, vintx(0));
+                // Uncovered lanes take the first covered lane's instance: every index they
+                // read is then in range, and their results are masked off below.
+                const int32_t firstInst = instBuf[__builtin_ctz(coveredBits)];
+                const vintx safeInst = select(covered, inst, vintx(firstInst));
                 const vintx prim = select(covered, vintx::loadu(primBuf), vintx(0));
-                // Uncovered lanes read draw 0 (covered lanes exist, so there is a draw 0).
-                const vintx draw = select(covered, gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), safeInst),
-                                          vintx(0));
-                const vintx dw = draw * vintx(kDrawFields);
-                const vintx vertexBase = gather(drawWords, dw);
-                const vintx indexBase = gather(drawWords, dw + vintx(1));
-                const vintx triBase = gather(drawWords, dw + vintx(2));
-                const vintx material = gather(drawWords, dw + vintx(3));
-                const vintx flags = gather(drawWords, dw + vintx(4));
+                // One instance in the whole group (the common case: a row of one mesh): its
+                // draw's words and material once, broadcast, instead of 20 gathers.
+                const bool oneDraw = all(safeInst == vintx(firstInst));
+                vintx vertexBase, indexBase, triBase, material, flags;
+                const ShadeMaterial* oneMaterial = nullptr;
+                if (oneDraw) {
+                    const ShadeDraw& d = f.draws[f.drawOfInstance[firstInst]];
+                    vertexBase = vintx(int32_t(d.vertexBase));
+                    indexBase = vintx(int32_t(d.indexBase));
+                    triBase = vintx(int32_t(d.triangleBase));
+                    material = vintx(int32_t(d.material));
+                    flags = vintx(int32_t(d.flags));
+                    oneMaterial = &f.materials[d.material];
+                } else {
+                    const vintx draw = gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), safeInst);
+                    const vintx dw = draw * vintx(kDrawFields);
+                    vertexBase = gather(drawWords, dw);
+                    indexBase = gather(drawWords, dw + vintx(1));
+                    triBase = gather(drawWords, dw + vintx(2));
+                    material = gather(drawWords, dw + vintx(3));
+                    flags = gather(drawWords, dw + vintx(4));
+                }
                 const vintx tri = indexBase + prim * vintx(3);
                 const vintx v0 = vertexBase + gather(idx, tri);
                 const vintx v1 = vertexBase + gather(idx, tri + vintx(1));
@@ -198,7 +234,8 @@ void shadeBinT(const ShadeBinJob& job) {
                 const vfloatx nLen = sqrt(dot(nrm, nrm));
 
                 // Material terms, with COLOR_0 applied per pixel.
-                const MaterialLanes m = gatherMaterial(f.materials, material);
+                const MaterialLanes m =
+                    oneMaterial ? broadcastMaterial(*oneMaterial) : gatherMaterial(f.materials, material);
                 vec3x color{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
                 if constexpr (kColors) {
                     const vmaskx hasColors = (flags & vintx(kDrawHasColors)) != vintx(0);
@@ -274,16 +311,26 @@ void shadeBinT(const ShadeBinJob& job) {
                         }
                     }
             }
+            // Outputs: a full group's RGBA as one register transpose, the rest per pixel
+            // without branches in the loops (the null targets decided once per group).
+            if (full) {
+                storeInterleaved4(job.rgba + row * 4, vfloatx::load(out[0]), vfloatx::load(out[1]),
+                                  vfloatx::load(out[2]), vfloatx::load(out[3]));
+            } else {
+                for (int i = 0; i < n; ++i)
+                    for (int c = 0; c < 4; ++c) job.rgba[(row + size_t(i)) * 4 + size_t(c)] = out[c][i];
+            }
             for (int i = 0; i < n; ++i) {
                 const size_t p = row + size_t(i);
-                for (int c = 0; c < 4; ++c) job.rgba[p * 4 + size_t(c)] = out[c][i];
                 const float key = job.depthKey[p];
                 job.z[p] = instBuf[i] == -1 ? __builtin_inff() : (f.perspective ? 1.0f / key : -key);
-                if (job.normal)
-                    for (int c = 0; c < 3; ++c) job.normal[p * 3 + size_t(c)] = out[4 + c][i];
-                if (job.albedo)
-                    for (int c = 0; c < 3; ++c) job.albedo[p * 3 + size_t(c)] = out[7 + c][i];
             }
+            if (job.normal)
+                for (int i = 0; i < n; ++i)
+                    for (int c = 0; c < 3; ++c) job.normal[(row + size_t(i)) * 3 + size_t(c)] = out[4 + c][i];
+            if (job.albedo)
+                for (int i = 0; i < n; ++i)
+                    for (int c = 0; c < 3; ++c) job.albedo[(row + size_t(i)) * 3 + size_t(c)] = out[7 + c][i];
         }
     }
 }
