@@ -5,10 +5,14 @@
 // world space through the float object-to-eye matrix, kLanes vertices at a time. Every
 // product and sum is glm's, in glm's order (mat4 * vec4 = (c0 x + c1 y) + (c2 z + c3 w),
 // w = 1) and without FMA, so every ISA gives the bits of vertex_stage's glm expression
-// (tests/core/transform_test.cpp holds them to it). Any worker thread, on its own range.
+// (tests/core/transform_test.cpp holds them to it). Then outcodes and snapping, the same
+// decisions as clip.cpp's clipOutcode and snap.h, lane by lane: float compares where
+// those are float, the plane distances in double. Any worker thread, on its own range.
 #include <cstddef>
 
+#include "core/clip.h"
 #include "core/kernels.h"
+#include "core/snap.h"
 #include "simd/simd.h"
 
 namespace tessera::TESSERA_ISA_NS {
@@ -25,6 +29,49 @@ TESSERA_FORCEINLINE void transformOne(const TransformJob& job, size_t i) {
         job.clip[i * 4 + size_t(r)] = float((m[r] * x + m[4 + r] * y) + (m[8 + r] * z + m[12 + r] * 1.0));
     for (int r = 0; r < 3; ++r)
         job.eye[i * 3 + size_t(r)] = (e[r] * p[0] + e[4 + r] * p[1]) + (e[8 + r] * p[2] + e[12 + r] * 1.0f);
+    const float* c = job.clip + i * 4;
+    uint32_t code = clipOutcode(glm::vec4(c[0], c[1], c[2], c[3]), *job.planes);
+    SubpixelXY s{0, 0};
+    if (!(code & kOutUnsnappable) && !snapToSubpixel(clipToWindow(c[0], c[1], c[3], job.width, job.height), s))
+        code |= kOutUnsnappable;
+    if (code & kOutUnsnappable) s = SubpixelXY{0, 0};
+    job.outcode[i] = code;
+    job.snapped[i * 2] = s.x;
+    job.snapped[i * 2 + 1] = s.y;
+}
+
+TESSERA_FORCEINLINE vintx bitIf(vmaskx m, uint32_t bit) { return select(m, vintx(int32_t(bit)), vintx(zero)); }
+
+// clipOutcode and snapToSubpixel(clipToWindow(...)) for kLanes vertices.
+TESSERA_FORCEINLINE void classifyAndSnap(const TransformJob& job, vfloatx x, vfloatx y, vfloatx z, vfloatx w,
+                                         vintx& code, vintx& sx, vintx& sy) {
+    const ClipPlanes& p = *job.planes;
+    const vfloatx inf(__builtin_inff());
+    const vmaskx finite = (abs(x) < inf) & (abs(y) < inf) & (abs(z) < inf) & (abs(w) < inf);
+    code = bitIf(x > w, kOutRight) | bitIf(x < -w, kOutLeft) | bitIf(y > w, kOutTop) | bitIf(y < -w, kOutBottom);
+    const vdoublex dx = toDouble(x), dy = toDouble(y), dz = toDouble(z), dw = toDouble(w);
+    const vdoublex zero0(0.0);
+    code = code | bitIf((dz - vdoublex(double(p.znear))) < zero0, kOutNear);
+    if (p.zfar > 0.0f) code = code | bitIf((vdoublex(double(p.zfar)) - dz) < zero0, kOutFar);
+    const vmaskx guard = ((vdoublex(p.guardX) * dw - dx) < zero0) | ((dx - vdoublex(p.guardXMinus) * dw) < zero0) |
+                         ((vdoublex(p.guardYPlus) * dw - dy) < zero0) | ((dy - vdoublex(p.guardYMinus) * dw) < zero0);
+    code = code | bitIf(guard, kOutGuard);
+    const vmaskx positiveW = w > vfloatx(0.0f);
+    code = code | bitIf(~positiveW, kOutUnsnappable);
+    code = code | bitIf(positiveW & (max(abs(dx), abs(dy)) > vdoublex(p.coordinateLimit) * dw), kOutBeyondLimit);
+    code = select(finite, code, vintx(int32_t(kOutUnsnappable)));
+
+    // snap.h: window coordinates in float, then 1/256 px, half to even.
+    const vfloatx px = ((x / w + vfloatx(1.0f)) / vfloatx(2.0f)) * vfloatx(float(job.width));
+    const vfloatx py = ((vfloatx(1.0f) - y / w) / vfloatx(2.0f)) * vfloatx(float(job.height));
+    const vfloatx xs = round(px * vfloatx(float(kSubpixelScale))), ys = round(py * vfloatx(float(kSubpixelScale)));
+    const vfloatx limit(float(kSnapLimitPx * kSubpixelScale));
+    const vmaskx snappable = (code & vintx(int32_t(kOutUnsnappable))) == vintx(zero);
+    const vmaskx fits = (abs(xs) <= limit) & (abs(ys) <= limit);
+    code = code | bitIf(snappable & ~fits, kOutUnsnappable);
+    const vmaskx ok = snappable & fits;
+    sx = select(ok, toInt(xs), vintx(zero));
+    sy = select(ok, toInt(ys), vintx(zero));
 }
 
 }  // namespace
@@ -42,17 +89,28 @@ void transformPositions(const TransformJob& job) {
         const float* p = job.positions + i * 3;
         const vfloatx x = gather(p, lane3), y = gather(p, lane3 + vintx(1)), z = gather(p, lane3 + vintx(2));
         const vdoublex dx = toDouble(x), dy = toDouble(y), dz = toDouble(z);
-        alignas(64) float clip[4][kLanes], eye[3][kLanes];
+        vfloatx cl[4];
         for (int r = 0; r < 4; ++r)
-            storeu(clip[r], toFloat((m[r] * dx + m[4 + r] * dy) + (m[8 + r] * dz + m[12 + r] * vdoublex(1.0))));
+            cl[r] = toFloat((m[r] * dx + m[4 + r] * dy) + (m[8 + r] * dz + m[12 + r] * vdoublex(1.0)));
+        vintx code, sx, sy;
+        classifyAndSnap(job, cl[0], cl[1], cl[2], cl[3], code, sx, sy);
+        storeu(reinterpret_cast<int32_t*>(job.outcode + i), code);
+        alignas(64) float clip[4][kLanes], eye[3][kLanes];
+        alignas(64) int32_t snapX[kLanes], snapY[kLanes];
+        for (int r = 0; r < 4; ++r) storeu(clip[r], cl[r]);
         for (int r = 0; r < 3; ++r)
             storeu(eye[r], (e[r] * x + e[4 + r] * y) + (e[8 + r] * z + e[12 + r] * vfloatx(1.0f)));
-        // Back to the AoS layout the rest of the pipeline reads.
+        storeu(snapX, sx);
+        storeu(snapY, sy);
+        // Back to the AoS layouts the rest of the pipeline reads.
         float* c = job.clip + i * 4;
         float* q = job.eye + i * 3;
+        int32_t* s = job.snapped + i * 2;
         for (int l = 0; l < kLanes; ++l) {
             for (int r = 0; r < 4; ++r) c[l * 4 + r] = clip[r][l];
             for (int r = 0; r < 3; ++r) q[l * 3 + r] = eye[r][l];
+            s[l * 2] = snapX[l];
+            s[l * 2 + 1] = snapY[l];
         }
     }
     for (; i < job.count; ++i) transformOne(job, i);

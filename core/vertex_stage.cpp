@@ -115,7 +115,7 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         g.facing[d].resize(prim.triangleCount());
     }
 
-    // Vertices: the transform kernel, then normals, snapping and outcodes, per range.
+    // Vertices: the transform kernel (positions, outcodes, snapping), then normals, per range.
     const std::vector<Range> vertexRanges = rangesOf(scene, false);
     parallelFor(size_t(0), vertexRanges.size(), [&](size_t r) {
         const Range& range = vertexRanges[r];
@@ -127,8 +127,13 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         job.count = range.end - range.begin;
         job.objectToClip = &objectToClip[d][0][0];
         job.objectToEye = &g.draws[d].objectToEyeWorld[0][0];
+        job.planes = &planes;
+        job.width = camera.width;
+        job.height = camera.height;
         job.clip = &out[range.begin].x;
         job.eye = &g.posEye[d][range.begin].x;
+        job.outcode = &g.outcode[d][range.begin];
+        job.snapped = &g.snapped[d][range.begin].x;
         kernel.transformPositions(job);
 
         std::vector<glm::vec3>& normals = g.normalWorld[d];
@@ -138,16 +143,6 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
             const glm::dvec3 n = normalToWorld[d] * glm::dvec3(prim.normals[i]);
             const double len = glm::length(n);
             normals[i] = std::isfinite(len) && len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f);
-        }
-        // Snap and classify each vertex once; triangles share vertices ~2:1.
-        std::vector<SubpixelXY>& snapped = g.snapped[d];
-        std::vector<uint32_t>& outcode = g.outcode[d];
-        for (size_t i = range.begin; i < range.end; ++i) {
-            outcode[i] = clipOutcode(out[i], planes);
-            const glm::vec4& c = out[i];
-            if (!(outcode[i] & kOutUnsnappable) &&
-                !snapToSubpixel(clipToWindow(c.x, c.y, c.w, camera.width, camera.height), snapped[i]))
-                outcode[i] |= kOutUnsnappable;
         }
     });
 

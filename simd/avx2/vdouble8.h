@@ -55,8 +55,16 @@ TESSERA_FORCEINLINE void store(vmask8 m, double* p, vdouble8 a) {
 TESSERA_FORCEINLINE vdouble8 operator+(vdouble8 a, vdouble8 b) {
     return {_mm256_add_pd(a.lo, b.lo), _mm256_add_pd(a.hi, b.hi)};
 }
+TESSERA_FORCEINLINE vdouble8 operator-(vdouble8 a, vdouble8 b) {
+    return {_mm256_sub_pd(a.lo, b.lo), _mm256_sub_pd(a.hi, b.hi)};
+}
 TESSERA_FORCEINLINE vdouble8 operator*(vdouble8 a, vdouble8 b) {
     return {_mm256_mul_pd(a.lo, b.lo), _mm256_mul_pd(a.hi, b.hi)};
+}
+/// Clears the sign bit, NaN included.
+TESSERA_FORCEINLINE vdouble8 abs(vdouble8 a) {
+    const __m256d m = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffll));
+    return {_mm256_and_pd(a.lo, m), _mm256_and_pd(a.hi, m)};
 }
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble8 min(vdouble8 a, vdouble8 b) {
@@ -89,6 +97,8 @@ TESSERA_FORCEINLINE vmask8 operator>(vdouble8 a, vdouble8 b) {
     const __m256 mixed = _mm256_shuffle_ps(l, h, _MM_SHUFFLE(2, 0, 2, 0));
     return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(mixed), _MM_SHUFFLE(3, 1, 2, 0)));
 }
+
+TESSERA_FORCEINLINE vmask8 operator<(vdouble8 a, vdouble8 b) { return b > a; }
 
 // --- Debug printing ---
 TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vdouble8 a) {

@@ -54,8 +54,17 @@ TESSERA_FORCEINLINE void store(vmask16 m, double* p, vdouble16 a) {
 TESSERA_FORCEINLINE vdouble16 operator+(vdouble16 a, vdouble16 b) {
     return {_mm512_add_pd(a.lo, b.lo), _mm512_add_pd(a.hi, b.hi)};
 }
+TESSERA_FORCEINLINE vdouble16 operator-(vdouble16 a, vdouble16 b) {
+    return {_mm512_sub_pd(a.lo, b.lo), _mm512_sub_pd(a.hi, b.hi)};
+}
 TESSERA_FORCEINLINE vdouble16 operator*(vdouble16 a, vdouble16 b) {
     return {_mm512_mul_pd(a.lo, b.lo), _mm512_mul_pd(a.hi, b.hi)};
+}
+/// Clears the sign bit, NaN included.
+TESSERA_FORCEINLINE vdouble16 abs(vdouble16 a) {
+    const __m512i m = _mm512_set1_epi64(0x7fffffffffffffffll);
+    return {_mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(a.lo), m)),
+            _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(a.hi), m))};
 }
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble16 min(vdouble16 a, vdouble16 b) {
@@ -86,6 +95,8 @@ TESSERA_FORCEINLINE vmask16 operator>(vdouble16 a, vdouble16 b) {
     const __mmask8 h = _mm512_cmp_pd_mask(a.hi, b.hi, _CMP_GT_OQ);
     return __mmask16(uint32_t(l) | (uint32_t(h) << 8));
 }
+
+TESSERA_FORCEINLINE vmask16 operator<(vdouble16 a, vdouble16 b) { return b > a; }
 
 // --- Debug printing ---
 TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vdouble16 a) {

@@ -52,8 +52,17 @@ struct vdouble_n {
         for (int i = 0; i < N; ++i) a.v[i] += b.v[i];
         return a;
     }
+    friend TESSERA_FORCEINLINE vdouble_n operator-(vdouble_n a, vdouble_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] -= b.v[i];
+        return a;
+    }
     friend TESSERA_FORCEINLINE vdouble_n operator*(vdouble_n a, vdouble_n b) {
         for (int i = 0; i < N; ++i) a.v[i] *= b.v[i];
+        return a;
+    }
+    /// Clears the sign bit, NaN included.
+    friend TESSERA_FORCEINLINE vdouble_n abs(vdouble_n a) {
+        for (int i = 0; i < N; ++i) a.v[i] = __builtin_fabs(a.v[i]);
         return a;
     }
     /// a < b ? a : b, like minpd: b when either is NaN.
@@ -73,6 +82,8 @@ struct vdouble_n {
         for (int i = 0; i < N; ++i) m.v[i] = a.v[i] > b.v[i];
         return m;
     }
+
+    friend TESSERA_FORCEINLINE vmask_n<N> operator<(vdouble_n a, vdouble_n b) { return b > a; }
 
     // --- Debug printing ---
     friend TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vdouble_n a) {

@@ -56,8 +56,16 @@ TESSERA_FORCEINLINE void store(vmask4 m, double* p, vdouble4 a) {
 TESSERA_FORCEINLINE vdouble4 operator+(vdouble4 a, vdouble4 b) {
     return {_mm_add_pd(a.lo, b.lo), _mm_add_pd(a.hi, b.hi)};
 }
+TESSERA_FORCEINLINE vdouble4 operator-(vdouble4 a, vdouble4 b) {
+    return {_mm_sub_pd(a.lo, b.lo), _mm_sub_pd(a.hi, b.hi)};
+}
 TESSERA_FORCEINLINE vdouble4 operator*(vdouble4 a, vdouble4 b) {
     return {_mm_mul_pd(a.lo, b.lo), _mm_mul_pd(a.hi, b.hi)};
+}
+/// Clears the sign bit, NaN included.
+TESSERA_FORCEINLINE vdouble4 abs(vdouble4 a) {
+    const __m128d m = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffll));
+    return {_mm_and_pd(a.lo, m), _mm_and_pd(a.hi, m)};
 }
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble4 min(vdouble4 a, vdouble4 b) {
@@ -85,6 +93,8 @@ TESSERA_FORCEINLINE vmask4 operator>(vdouble4 a, vdouble4 b) {
     const __m128 h = _mm_castpd_ps(_mm_cmpgt_pd(a.hi, b.hi));
     return _mm_shuffle_ps(l, h, _MM_SHUFFLE(2, 0, 2, 0));
 }
+
+TESSERA_FORCEINLINE vmask4 operator<(vdouble4 a, vdouble4 b) { return b > a; }
 
 // --- Debug printing ---
 TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vdouble4 a) {

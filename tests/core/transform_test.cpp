@@ -3,16 +3,20 @@
 // transform_test.cpp — tests core/transform_isa.cpp (stage 1's kernel) and the vertex
 // stage around it: on every ISA the CPU supports, clip and eye-relative positions equal
 // glm's own expressions (double matrix times double point rounded once; float matrix times
-// float point) bit for bit, for random points from 1e-4 to 1e6 in size, random matrices and
-// counts that leave a scalar tail; and transformVertices splits a big mesh into ranges
-// without changing a bit, on any thread count.
+// float point) bit for bit, and outcodes and snapped positions equal clip.cpp's
+// clipOutcode and snap.h's scalar functions, for random points from 1e-4 to 1e6 in size,
+// random matrices (w <= 0, beyond the guard band, beyond the coordinate limit, infinite
+// and w = 0 included) and counts that leave a scalar tail; and transformVertices splits a
+// big mesh into ranges without changing a bit, on any thread count.
 #include <cstring>
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/clip.h"
 #include "core/kernels.h"
+#include "core/snap.h"
 #include "core/scheduler.h"
 #include "core/vertex_stage.h"
 #include "scene/procedural.h"
@@ -37,7 +41,10 @@ TEST(TransformKernel, EveryIsaGivesGlmsBitsForRandomPointsAndMatrices) {
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     std::uniform_int_distribution<int> exponent(-4, 6);
-    for (int trial = 0; trial < 20; ++trial) {
+    const int W = 1920, H = 1080;
+    const ClipPlanes planes = makeClipPlanes(0.01, 500.0, W, H);
+    size_t flagsSeen = 0;
+    for (int trial = 0; trial < 24; ++trial) {
         const size_t count = 1000 + size_t(trial) * 37;  // every tail length of 4, 8 and 16 lanes
         std::vector<glm::vec3> p(count);
         for (glm::vec3& v : p)
@@ -49,21 +56,45 @@ TEST(TransformKernel, EveryIsaGivesGlmsBitsForRandomPointsAndMatrices) {
                 m[c][r] = unit(rng) * std::pow(10.0, exponent(rng) / 2);
                 e[c][r] = float(unit(rng) * 3.0);
             }
+        if (trial == 20) m *= 1e40;                               // clip coordinates overflow float
+        if (trial == 21) m[0][3] = m[1][3] = m[2][3] = m[3][3] = 0;  // w = 0 everywhere
+        if (trial == 22) {                                        // w = 1e-20: beyond every limit
+            m[0][3] = m[1][3] = m[2][3] = 0;
+            m[3][3] = 1e-20;
+        }
+        if (trial == 23) m = glm::dmat4(1.0);                     // on screen, w = 1: all snap
         std::vector<glm::vec4> wantClip(count);
         std::vector<glm::vec3> wantEye(count);
+        std::vector<uint32_t> wantCode(count);
+        std::vector<SubpixelXY> wantSnap(count);
         for (size_t i = 0; i < count; ++i) {
             wantClip[i] = glm::vec4(m * glm::dvec4(glm::dvec3(p[i]), 1.0));
             wantEye[i] = glm::vec3(e * glm::vec4(p[i], 1.0f));
+            const glm::vec4& c = wantClip[i];
+            wantCode[i] = clipOutcode(c, planes);
+            if (!(wantCode[i] & kOutUnsnappable) && !snapToSubpixel(clipToWindow(c.x, c.y, c.w, W, H), wantSnap[i]))
+                wantCode[i] |= kOutUnsnappable;
+            if (wantCode[i] & kOutUnsnappable) wantSnap[i] = SubpixelXY{};
+            flagsSeen |= wantCode[i];
         }
         for (const Isa isa : isasToTest()) {
             std::vector<glm::vec4> clip(count, glm::vec4(-1.0f));
             std::vector<glm::vec3> eye(count, glm::vec3(-1.0f));
-            TransformJob job{&p[0].x, count, &m[0][0], &e[0][0], &clip[0].x, &eye[0].x};
+            std::vector<uint32_t> code(count, 12345);
+            std::vector<SubpixelXY> snap(count, SubpixelXY{-7, -7});
+            TransformJob job{&p[0].x, count, &m[0][0], &e[0][0], &planes, W, H,
+                             &clip[0].x, &eye[0].x, code.data(), &snap[0].x};
             selectKernels(isa).transformPositions(job);
             EXPECT_TRUE(sameBits(&clip[0].x, &wantClip[0].x, count * 4)) << isaName(isa) << " trial " << trial;
             EXPECT_TRUE(sameBits(&eye[0].x, &wantEye[0].x, count * 3)) << isaName(isa) << " trial " << trial;
+            EXPECT_TRUE(code == wantCode) << isaName(isa) << " trial " << trial;
+            EXPECT_TRUE(sameBits(&snap[0].x, &wantSnap[0].x, count * 2)) << isaName(isa) << " trial " << trial;
         }
     }
+    // Every outcode bit occurred somewhere, so each decision was compared.
+    for (const uint32_t bit : {kOutRight, kOutLeft, kOutTop, kOutBottom, kOutNear, kOutFar, kOutGuard,
+                               kOutUnsnappable, kOutBeyondLimit})
+        EXPECT_TRUE(flagsSeen & bit) << "outcode bit " << bit << " never occurred";
 }
 
 TEST(TransformKernel, RangesAndThreadsChangeNoBit) {

@@ -63,7 +63,9 @@ TESSERA_ISA_TEST(VDouble, BroadcastLoadStoreAndLaneOrder) {
 
 TESSERA_ISA_TEST(VDouble, ArithmeticMatchesIeeeDoubleBitForBit) {
     expectLanes("+", [](vdoublex a, vdoublex b) { return a + b; }, [](double a, double b) { return a + b; });
+    expectLanes("-", [](vdoublex a, vdoublex b) { return a - b; }, [](double a, double b) { return a - b; });
     expectLanes("*", [](vdoublex a, vdoublex b) { return a * b; }, [](double a, double b) { return a * b; });
+    expectLanes("abs", [](vdoublex a, vdoublex) { return abs(a); }, [](double a, double) { return std::fabs(a); });
     // minpd / maxpd semantics: the second operand when either is NaN or both are zeros.
     expectLanes("min", [](vdoublex a, vdoublex b) { return min(a, b); },
                 [](double a, double b) { return a < b ? a : b; });
@@ -78,9 +80,12 @@ TESSERA_ISA_TEST(VDouble, CompareGivesTheFloatLanesMask) {
         doubleLanes(v, in.fa, a);
         doubleLanes(v, in.fb, b);
         if (v % 3 == 0) b[v % size_t(kLanes)] = a[v % size_t(kLanes)];  // equal: not greater
-        const uint32_t bits = movemask(vdoublex::loadu(a) > vdoublex::loadu(b));
-        for (int l = 0; l < kLanes; ++l)
-            ASSERT_EQ((bits >> l) & 1u, uint32_t(a[l] > b[l])) << a[l] << " > " << b[l] << " lane " << l;
+        const uint32_t gt = movemask(vdoublex::loadu(a) > vdoublex::loadu(b));
+        const uint32_t lt = movemask(vdoublex::loadu(a) < vdoublex::loadu(b));
+        for (int l = 0; l < kLanes; ++l) {
+            ASSERT_EQ((gt >> l) & 1u, uint32_t(a[l] > b[l])) << a[l] << " > " << b[l] << " lane " << l;
+            ASSERT_EQ((lt >> l) & 1u, uint32_t(a[l] < b[l])) << a[l] << " < " << b[l] << " lane " << l;
+        }
     }
 }
 
