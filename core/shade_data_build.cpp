@@ -3,6 +3,9 @@
 // shade_data_build.cpp — flattens one frame's shading inputs (shade_data_build.h).
 #include "core/shade_data_build.h"
 
+#include <algorithm>
+#include <cstddef>
+
 #include "core/scheduler.h"
 
 #include "core/shade.h"
@@ -76,21 +79,37 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     }
     const bool anyNormals = !specialise || (allFlags & kDrawHasNormals);
     const bool anyColors = !specialise || (allFlags & kDrawHasColors);
+    const bool anyDoubleSided = !specialise || (allFlags & kDrawDoubleSided);
+    const bool copyStatic = data.staticFor != &scene || data.staticColors != anyColors;
     // Streams no draw uses stay one element long (masked lanes gather index 0).
     for (auto* v : {&data.clipX, &data.clipY, &data.clipW, &data.eyeX, &data.eyeY, &data.eyeZ})
         v->resize(std::max<size_t>(vertices, 1));
     for (auto* v : {&data.normalX, &data.normalY, &data.normalZ})
         v->resize(anyNormals ? std::max<size_t>(vertices, 1) : 1, 0.0f);
-    for (auto* v : {&data.colorR, &data.colorG, &data.colorB})
-        v->resize(anyColors ? std::max<size_t>(vertices, 1) : 1, 1.0f);
-    data.indices.resize(indices);
-    data.facing.resize(triangles);
+    if (copyStatic) {
+        for (auto* v : {&data.colorR, &data.colorG, &data.colorB})
+            v->assign(anyColors ? std::max<size_t>(vertices, 1) : 1, 1.0f);
+        data.indices.resize(indices);
+    }
+    // Only the double-sided path of the kernel reads the facing (masked lanes read entry 0).
+    data.facing.resize(anyDoubleSided ? std::max<size_t>(triangles, 1) : 1);
 
-    parallelFor(size_t(0), drawCount, [&](size_t d) {
+    // Ranges of each draw's vertices, so that one big mesh copies on every worker.
+    constexpr size_t kRange = 65536;
+    struct Range {
+        size_t draw, begin, end;
+    };
+    std::vector<Range> ranges;
+    for (size_t d = 0; d < drawCount; ++d) {
+        const size_t n = scene.primitives[scene.draws[d].primitive].positions.size();
+        for (size_t b = 0; b < n; b += kRange) ranges.push_back({d, b, std::min(n, b + kRange)});
+    }
+    parallelFor(size_t(0), ranges.size(), [&](size_t r) {
+        const size_t d = ranges[r].draw, i0 = ranges[r].begin, i1 = ranges[r].end;
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         const ShadeDraw& sd = data.draws[d];
-        for (size_t i = 0; i < prim.positions.size(); ++i) {
+        for (size_t i = i0; i < i1; ++i) {
             const size_t o = sd.vertexBase + i;
             data.clipX[o] = g.posClip[d][i].x;
             data.clipY[o] = g.posClip[d][i].y;
@@ -101,22 +120,40 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         }
         // Only the streams this draw has are copied.
         if (anyNormals)
-            for (size_t i = 0; i < prim.positions.size(); ++i) {
+            for (size_t i = i0; i < i1; ++i) {
                 const bool hasN = i < g.normalWorld[d].size();
                 data.normalX[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].x : 0.0f;
                 data.normalY[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].y : 0.0f;
                 data.normalZ[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].z : 0.0f;
             }
-        if (anyColors)
-            for (size_t i = 0; i < prim.positions.size(); ++i) {
+        if (anyColors && copyStatic)
+            for (size_t i = i0; i < i1; ++i) {
                 const bool hasC = i < prim.colors.size();
                 data.colorR[sd.vertexBase + i] = hasC ? prim.colors[i].r : 1.0f;
                 data.colorG[sd.vertexBase + i] = hasC ? prim.colors[i].g : 1.0f;
                 data.colorB[sd.vertexBase + i] = hasC ? prim.colors[i].b : 1.0f;
             }
-        std::copy(prim.indices.begin(), prim.indices.end(), data.indices.begin() + sd.indexBase);
-        for (size_t t = 0; t < g.facing[d].size(); ++t) data.facing[sd.triangleBase + t] = g.facing[d][t];
     });
+    // Triangles: indices (first frame only) and facing (double-sided frames only).
+    if (copyStatic || anyDoubleSided) {
+        std::vector<Range> triangleRanges;
+        for (size_t d = 0; d < drawCount; ++d) {
+            const size_t n = scene.primitives[scene.draws[d].primitive].triangleCount();
+            for (size_t b = 0; b < n; b += kRange) triangleRanges.push_back({d, b, std::min(n, b + kRange)});
+        }
+        parallelFor(size_t(0), triangleRanges.size(), [&](size_t r) {
+            const size_t d = triangleRanges[r].draw, t0 = triangleRanges[r].begin, t1 = triangleRanges[r].end;
+            const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
+            const ShadeDraw& sd = data.draws[d];
+            if (copyStatic)
+                std::copy(prim.indices.begin() + ptrdiff_t(t0 * 3), prim.indices.begin() + ptrdiff_t(t1 * 3),
+                          data.indices.begin() + ptrdiff_t(sd.indexBase + t0 * 3));
+            if (anyDoubleSided)
+                for (size_t t = t0; t < t1; ++t) data.facing[sd.triangleBase + t] = g.facing[d][t];
+        });
+    }
+    data.staticFor = &scene;
+    data.staticColors = anyColors;
 
     data.lights.clear();
     for (const FrameLight& l : g.lights) {
@@ -164,7 +201,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     f.anyColors = anyColors;
     f.anyNormals = anyNormals;
     f.anyScalarPath = !specialise || (allFlags & kDrawScalarPath);
-    f.anyDoubleSided = !specialise || (allFlags & kDrawDoubleSided);
+    f.anyDoubleSided = anyDoubleSided;
 }
 
 }  // namespace tessera

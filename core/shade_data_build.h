@@ -3,7 +3,9 @@
 // shade_data_build.h — builds the flat ShadeFrame (shade_data.h) the shading kernels read,
 // once per frame, from the scene and FrameGeometry (stage 1). Main thread drives it; the
 // per-draw copies run on the pool. Only what the frame needs is copied: colours only for
-// draws with COLOR_0, normals only for draws with normals.
+// draws with COLOR_0, normals only for draws with normals, facing only for double-sided
+// materials; and what does not depend on the camera (indices, colours) only on the first
+// frame of a scene.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +31,10 @@ struct ShadeData {
         const FrameGeometry* geometry;
     } scalarContext{};
     ShadeFrame frame{};
+    // The scene whose camera-independent streams (indices, colours) are already copied, and
+    // with which colour specialisation. A Renderer's scene is immutable for its lifetime.
+    const scene::Scene* staticFor = nullptr;
+    bool staticColors = false;
 };
 
 /// Fills `data` for this frame. `data.frame` points into `data` afterwards: don't copy it.

@@ -106,6 +106,33 @@ TEST(Kernels, ThreadCountsAndBinSizesGiveIdenticalFrames) {
     }
 }
 
+// A Renderer keeps its buffers between frames and copies camera-independent shading data
+// (indices, colours) only once: its later frames, from other cameras and sizes, must equal
+// those of a fresh Renderer bit for bit (vertex colours and double-sided faces included).
+TEST(Kernels, LaterFramesOfARendererEqualFreshOnes) {
+    std::vector<scene::Scene> scenes = testScenes();
+    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/VertexColorTest/VertexColorTest.glb"));
+    for (scene::Scene& s : scenes) {
+        for (scene::Material& m : s.materials) m.doubleSided = !m.doubleSided;  // both paths
+        RenderOptions o;
+        o.normalLayer = o.albedoLayer = true;
+        Renderer reused(s, o);
+        Frame first;
+        reused.render(resolveCamera(s, {}, 300, 200), first.vb, first.targets);
+        CameraFlags other;
+        other.yfovDeg = 35.0;
+        const CameraSetup second = resolveCamera(s, other, 410, 230);
+        Frame again, fresh;
+        reused.render(second, again.vb, again.targets);
+        Renderer(s, o).render(second, fresh.vb, fresh.targets);
+        EXPECT_EQ(again.vb.instId, fresh.vb.instId) << s.sourcePath;
+        EXPECT_TRUE(sameBits(again.vb.depthKey, fresh.vb.depthKey)) << s.sourcePath;
+        EXPECT_TRUE(sameBits(again.targets.rgba, fresh.targets.rgba)) << s.sourcePath;
+        EXPECT_TRUE(sameBits(again.targets.normal, fresh.targets.normal)) << s.sourcePath;
+        EXPECT_TRUE(sameBits(again.targets.albedo, fresh.targets.albedo)) << s.sourcePath;
+    }
+}
+
 // The shading kernel against the double-precision scalar reference (shade.cpp).
 TEST(Kernels, ShadingKernelMatchesTheScalarReference) {
     for (const scene::Scene& s : testScenes()) {
