@@ -25,6 +25,7 @@
 #include "scene/gltf_loader.h"
 #include "scene/image_io.h"
 #include "scene/procedural.h"
+#include "simd/cpu_features.h"
 #include "tools/embree_visibility.h"
 
 namespace tessera {
@@ -124,6 +125,45 @@ TEST(FiniteOutputs, EverySceneOfTheSuiteRasterAndReference) {
     EXPECT_GE(scenes, 22u + 6u + 12u);
     std::printf("[finite] %llu scenes, %llu pixels x 12 channels scanned\n", (unsigned long long)scenes,
                 (unsigned long long)pixels);
+}
+
+// Issue #4: every case holds on every ISA and thread count. Each scene of the suite (the
+// extremes included) gives the scalar kernel's single-threaded visibility buffer, ids and
+// depth bits, with every other ISA the CPU runs, each at another thread count.
+TEST(FiniteOutputs, EverySceneSameVisibilityOnEveryIsaAndThreadCount) {
+    constexpr int W = 640, H = 360;
+    struct Variant {
+        Isa isa;
+        int threads;
+    };
+    std::vector<Variant> variants;
+    const int threadCounts[] = {3, 2, 8};
+    int k = 0;
+    for (const Isa isa : compiledIsas())
+        if (isa != Isa::Scalar && isSupported(isa)) variants.push_back({isa, threadCounts[k++ % 3]});
+    variants.push_back({Isa::Scalar, 8});
+    uint64_t scenes = 0;
+    for (const Named& n : everyScene()) {
+        const scene::Scene s = n.make();
+        const CameraSetup cam = resolveCamera(s, {}, W, H);
+        RenderOptions o;
+        o.isa = Isa::Scalar;
+        o.threads = 1;
+        VisibilityBuffer ref;
+        Renderer(s, o).rasterize(cam, ref);
+        for (const Variant v : variants) {
+            o.isa = v.isa;
+            o.threads = v.threads;
+            VisibilityBuffer vb;
+            Renderer(s, o).rasterize(cam, vb);
+            EXPECT_TRUE(vb.instId == ref.instId && vb.primId == ref.primId)
+                << n.name << ": ids differ on " << isaName(v.isa) << " with " << v.threads << " threads";
+            EXPECT_EQ(std::memcmp(vb.depthKey.data(), ref.depthKey.data(), ref.depthKey.size() * sizeof(double)), 0)
+                << n.name << ": depth differs on " << isaName(v.isa) << " with " << v.threads << " threads";
+        }
+        ++scenes;
+    }
+    EXPECT_GE(scenes, 22u + 6u + 12u);
 }
 
 // A file the way a hostile or sloppy exporter writes it: normals (0, 0, 0), NaN and
