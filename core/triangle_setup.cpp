@@ -13,11 +13,9 @@ namespace tessera {
 
 namespace {
 
-// Floor division for the bounding box (the sign matters for guard-band coordinates).
-int64_t floorDiv(int64_t a, int64_t b) {
-    const int64_t q = a / b;
-    return (a % b != 0 && (a < 0) != (b < 0)) ? q - 1 : q;
-}
+// Floor division by the subpixel scale for the bounding box (the sign matters for
+// guard-band coordinates): an arithmetic shift, since the scale is a power of two.
+int64_t floorToPixel(int64_t a) { return a >> kSubpixelBits; }
 
 // Edge a -> b of a triangle ordered clockwise on screen (positive snapped area, y down).
 // E(p) = (bx - ax)(py - ay) - (by - ay)(px - ax): positive on the inside.
@@ -39,8 +37,6 @@ bool depthPlaneOf(const glm::vec4& c0, const glm::vec4& c1, const glm::vec4& c2,
                   int height, bool perspective, DepthPlane& plane) {
     // Rows (x_i, y_i, w_i) in double; right-hand side key_i * w_i (1 for perspective).
     const glm::dvec3 r0(c0.x, c0.y, c0.w), r1(c1.x, c1.y, c1.w), r2(c2.x, c2.y, c2.w);
-    const glm::dvec3 rhs = perspective ? glm::dvec3(1.0)
-                                       : glm::dvec3(-double(c0.z), -double(c1.z), -double(c2.z));
     const double det = glm::dot(r0, glm::cross(r1, r2));
     if (det == 0.0 || !std::isfinite(det)) return false;
     // Cramer's rule with the columns of M = rows r_i: solution (a, b, c) for ndc x, y, 1.
@@ -48,9 +44,20 @@ bool depthPlaneOf(const glm::vec4& c0, const glm::vec4& c1, const glm::vec4& c2,
     auto det3 = [](const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
         return glm::dot(a, glm::cross(b, c));
     };
-    const double a = det3(rhs, colY, colW) / det;
-    const double b = det3(colX, rhs, colW) / det;
-    const double c = det3(colX, colY, rhs) / det;
+    double a, b, c;
+    if (perspective) {
+        // rhs = (1, 1, 1): glm's dot and cross (same operation order) with the exact
+        // products by 1 left out, so the bits are those of det3 with rhs.
+        const glm::dvec3 yw = glm::cross(colY, colW);
+        a = (yw.x + yw.y + yw.z) / det;
+        b = glm::dot(colX, glm::dvec3(colW.z - colW.y, colW.x - colW.z, colW.y - colW.x)) / det;
+        c = glm::dot(colX, glm::dvec3(colY.y - colY.z, colY.z - colY.x, colY.x - colY.y)) / det;
+    } else {
+        const glm::dvec3 rhs(-double(c0.z), -double(c1.z), -double(c2.z));
+        a = det3(rhs, colY, colW) / det;
+        b = det3(colX, rhs, colW) / det;
+        c = det3(colX, colY, rhs) / det;
+    }
     // ndc x = 2 x_w / W - 1, ndc y = 1 - 2 y_w / H.
     plane.kx = 2.0 * a / width;
     plane.ky = -2.0 * b / height;
@@ -82,10 +89,10 @@ bool setupSnappedTriangle(const SubpixelXY s[3], const DepthPlane& depth, int wi
     const int64_t minY = std::min({s[0].y, s[1].y, s[2].y}), maxY = std::max({s[0].y, s[1].y, s[2].y});
     const int64_t half = kSubpixelScale / 2;
     RectPx box;
-    box.x0 = int32_t(std::max<int64_t>(0, floorDiv(minX - half + kSubpixelScale - 1, kSubpixelScale)));
-    box.y0 = int32_t(std::max<int64_t>(0, floorDiv(minY - half + kSubpixelScale - 1, kSubpixelScale)));
-    box.x1 = int32_t(std::min<int64_t>(width, floorDiv(maxX - half, kSubpixelScale) + 1));
-    box.y1 = int32_t(std::min<int64_t>(height, floorDiv(maxY - half, kSubpixelScale) + 1));
+    box.x0 = int32_t(std::max<int64_t>(0, floorToPixel(minX - half + kSubpixelScale - 1)));
+    box.y0 = int32_t(std::max<int64_t>(0, floorToPixel(minY - half + kSubpixelScale - 1)));
+    box.x1 = int32_t(std::min<int64_t>(width, floorToPixel(maxX - half) + 1));
+    box.y1 = int32_t(std::min<int64_t>(height, floorToPixel(maxY - half) + 1));
     if (box.empty()) return false;
 
     // Edges of the clockwise order (swap 1 and 2 for a counter-clockwise triangle).
