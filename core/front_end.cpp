@@ -12,6 +12,7 @@
 
 #include "core/clip.h"
 #include "core/facing.h"
+#include "core/kernels.h"
 
 namespace tessera {
 
@@ -30,96 +31,176 @@ inline bool farEdgeMayCrossView(uint32_t a, uint32_t b) {
     return (a & b & kOutBeyondLimit) && !(a & b & kSides);
 }
 
+// Unclipped triangles waiting for the classifier kernel, in submission order.
+struct SetupBatch {
+    static constexpr uint32_t kCapacity = 256;  // a multiple of 16, the widest vector
+    static constexpr uint32_t kPad = 16;        // the kernel reads whole vectors
+    uint32_t tri[kCapacity];
+    uint32_t vertex[3][kCapacity + kPad];
+    uint8_t verdict[kCapacity + kPad];
+    uint32_t count = 0;
+};
+
 // Stage 2 + 3 for one chunk of one draw's triangles.
-void processChunk(const scene::Scene& scene, const FrameGeometry& g, const ClipPlanes& planes,
-                  Chunk& chunk) {
-    const scene::Draw& draw = scene.draws[chunk.draw];
-    const scene::Primitive& prim = scene.primitives[draw.primitive];
-    const scene::Material& material = scene.materialOf(draw);
-    const std::vector<glm::vec4>& clip = g.posClip[chunk.draw];
-    const int W = g.camera.width, H = g.camera.height;
-    const bool perspective = g.camera.projection == scene::Projection::Perspective;
-    chunk.out.clear();
-    const std::vector<SubpixelXY>& snapped = g.snapped[chunk.draw];
-    const std::vector<uint32_t>& outcode = g.outcode[chunk.draw];
-    for (uint32_t t = chunk.first; t < chunk.first + chunk.count; ++t) {
-        const uint32_t* idx = &prim.indices[size_t(t) * 3];
-        ++chunk.stats.trianglesIn;
-        if (idx[0] == idx[1] || idx[1] == idx[2] || idx[0] == idx[2]) continue;  // zero area
+class ChunkSetup {
+public:
+    ChunkSetup(const scene::Scene& scene, const FrameGeometry& g, const ClipPlanes& planes,
+               const KernelTable& kernels, Chunk& chunk)
+        : draw_(scene.draws[chunk.draw]),
+          prim_(scene.primitives[draw_.primitive]),
+          material_(scene.materialOf(draw_)),
+          clip_(g.posClip[chunk.draw]),
+          snapped_(g.snapped[chunk.draw]),
+          outcode_(g.outcode[chunk.draw]),
+          facing_(g.facing[chunk.draw]),
+          planes_(planes),
+          kernels_(kernels),
+          chunk_(chunk),
+          W_(g.camera.width),
+          H_(g.camera.height),
+          perspective_(g.camera.projection == scene::Projection::Perspective),
+          // The kernel gathers x and y at 2 * vertex, in int32.
+          useKernel_(snapped_.size() < (size_t(1) << 30)) {}
+
+    void run() {
+        chunk_.out.clear();
+        for (uint32_t t = chunk_.first; t < chunk_.first + chunk_.count; ++t) assemble(t);
+        flush();
+    }
+
+private:
+    // Stage 2: the rejects that need no setup, then the unclipped batch or the clipper.
+    void assemble(uint32_t t) {
+        const uint32_t* idx = &prim_.indices[size_t(t) * 3];
+        ++chunk_.stats.trianglesIn;
+        if (idx[0] == idx[1] || idx[1] == idx[2] || idx[0] == idx[2]) return;  // zero area
         // Trivial reject: all three vertices beyond the same frustum plane.
-        const uint32_t o0 = outcode[idx[0]], o1 = outcode[idx[1]], o2 = outcode[idx[2]];
-        if (o0 & o1 & o2 & kRejectMask) continue;
+        const uint32_t o0 = outcode_[idx[0]], o1 = outcode_[idx[1]], o2 = outcode_[idx[2]];
+        if (o0 & o1 & o2 & kRejectMask) return;
         // An edge between two vertices beyond the exactness limit of clipping (types.h) is
         // known only to ~2^-53 of its length: if it may cross the view (its ends are not
         // beyond one common side), the triangle is refused and counted, never drawn wrong.
         if (farEdgeMayCrossView(o0, o1) || farEdgeMayCrossView(o1, o2) || farEdgeMayCrossView(o2, o0)) {
-            ++chunk.stats.refusedBeyondLimit;
-            continue;
+            ++chunk_.stats.refusedBeyondLimit;
+            return;
         }
         // Culling uses the facing of the whole original triangle (facing.h).
-        const Facing facing = Facing(g.facing[chunk.draw][t]);
-        if (facing == Facing::Degenerate) continue;
-        if (facing == Facing::Back && !material.doubleSided) {
-            ++chunk.stats.culledBackFace;
-            continue;
+        const Facing facing = Facing(facing_[t]);
+        if (facing == Facing::Degenerate) return;
+        if (facing == Facing::Back && !material_.doubleSided) {
+            ++chunk_.stats.culledBackFace;
+            return;
         }
-        const glm::vec4& c0 = clip[idx[0]];
-        const glm::vec4& c1 = clip[idx[1]];
-        const glm::vec4& c2 = clip[idx[2]];
-
-        SetupTriangle st;
         if (!((o0 | o1 | o2) & kClipMask)) {
-            // The common case: snapped already, no clipping. Edges and box first, so that a
-            // triangle covering no pixel centre costs no depth-plane solve.
-            const SubpixelXY s[3] = {snapped[idx[0]], snapped[idx[1]], snapped[idx[2]]};
-            if (!setupSnappedTriangle(s, DepthPlane{}, W, H, draw.instId, t, st)) continue;
-            if (!mayCoverACentre(st)) {
-                ++chunk.stats.coverNoCentre;
-                continue;
-            }
-            DepthPlane depth;
-            if (!depthPlaneOf(c0, c1, c2, W, H, perspective, depth)) continue;  // edge-on
-            const double k0 = depthKeyOf(c0, perspective), k1 = depthKeyOf(c1, perspective),
-                         k2 = depthKeyOf(c2, perspective);
-            depth.keyMin = std::min({k0, k1, k2});
-            depth.keyMax = std::max({k0, k1, k2});
-            setDepthPlane(st, depth);
-            chunk.out.push_back(st);
-            continue;
+            // The common case: snapped already, no clipping. Batched for the classifier.
+            if (!useKernel_) return setupUnclipped(t, idx);
+            SetupBatch& b = batch_;
+            b.tri[b.count] = t;
+            for (int k = 0; k < 3; ++k) b.vertex[k][b.count] = idx[k];
+            if (++b.count == SetupBatch::kCapacity) flush();
+            return;
         }
+        flush();  // submission order: the batch's records come first
+        setupClipped(t, idx);
+    }
 
+    // Classifies the batch kLanes triangles at a time and sets up the survivors in order.
+    void flush() {
+        SetupBatch& b = batch_;
+        if (b.count == 0) return;
+        for (uint32_t i = b.count; i < b.count + SetupBatch::kPad; ++i)
+            for (int k = 0; k < 3; ++k) b.vertex[k][i] = b.vertex[k][0];
+        SetupClassifyJob job;
+        job.snapped = snapped_.data();
+        for (int k = 0; k < 3; ++k) job.vertex[k] = b.vertex[k];
+        job.count = b.count;
+        job.width = W_;
+        job.height = H_;
+        job.verdict = b.verdict;
+        kernels_.classifySetup(job);
+        for (uint32_t i = 0; i < b.count; ++i) {
+            const SetupVerdict v = SetupVerdict(b.verdict[i]);
+            if (v == SetupVerdict::DropNoCentre) ++chunk_.stats.coverNoCentre;
+            if (v != SetupVerdict::Setup) continue;
+            const uint32_t t = b.tri[i];
+            setupUnclipped(t, &prim_.indices[size_t(t) * 3]);
+        }
+        b.count = 0;
+    }
+
+    // Stage 3 of an unclipped triangle: edges and box first, so that a triangle covering
+    // no pixel centre costs no depth-plane solve; built in place in the chunk's array.
+    void setupUnclipped(uint32_t t, const uint32_t* idx) {
+        const SubpixelXY s[3] = {snapped_[idx[0]], snapped_[idx[1]], snapped_[idx[2]]};
+        SetupTriangle& st = chunk_.out.emplace_back();
+        if (!setupSnappedTriangle(s, DepthPlane{}, W_, H_, draw_.instId, t, st))
+            return chunk_.out.pop_back();
+        if (!mayCoverACentre(st)) {
+            ++chunk_.stats.coverNoCentre;
+            return chunk_.out.pop_back();
+        }
+        const glm::vec4 &c0 = clip_[idx[0]], &c1 = clip_[idx[1]], &c2 = clip_[idx[2]];
+        DepthPlane depth;
+        if (!depthPlaneOf(c0, c1, c2, W_, H_, perspective_, depth)) return chunk_.out.pop_back();  // edge-on
+        const double k0 = depthKeyOf(c0, perspective_), k1 = depthKeyOf(c1, perspective_),
+                     k2 = depthKeyOf(c2, perspective_);
+        depth.keyMin = std::min({k0, k1, k2});
+        depth.keyMax = std::max({k0, k1, k2});
+        setDepthPlane(st, depth);
+    }
+
+    void setupClipped(uint32_t t, const uint32_t* idx) {
+        const glm::vec4 &c0 = clip_[idx[0]], &c1 = clip_[idx[1]], &c2 = clip_[idx[2]];
         ClipPolygon poly;
-        const ClipResult cr = clipTriangle(c0, c1, c2, planes, poly);
-        if (cr == ClipResult::Outside) continue;
+        const ClipResult cr = clipTriangle(c0, c1, c2, planes_, poly);
+        if (cr == ClipResult::Outside) return;
         // One depth plane for the whole original triangle, bounded by its visible vertices.
         DepthPlane depth;
-        if (!depthPlaneOf(c0, c1, c2, W, H, perspective, depth)) continue;  // edge-on
+        if (!depthPlaneOf(c0, c1, c2, W_, H_, perspective_, depth)) return;  // edge-on
         const glm::vec4 corners[3] = {c0, c1, c2};
         const glm::vec4* visible = cr == ClipResult::Inside ? corners : poly.v;
         const int nVisible = cr == ClipResult::Inside ? 3 : poly.count;
         double lo = INFINITY, hi = -INFINITY;
         for (int i = 0; i < nVisible; ++i) {
-            const double k = depthKeyOf(visible[i], perspective);
+            const double k = depthKeyOf(visible[i], perspective_);
             lo = std::min(lo, k);
             hi = std::max(hi, k);
         }
         depth.keyMin = lo;
         depth.keyMax = hi;
-        ++chunk.stats.clipped;
+        ++chunk_.stats.clipped;
+        SetupTriangle st;
         if (cr == ClipResult::Inside) {
-            if (setupTriangle(c0, c1, c2, W, H, depth, draw.instId, t, st)) chunk.out.push_back(st);
-            continue;
+            if (setupTriangle(c0, c1, c2, W_, H_, depth, draw_.instId, t, st)) chunk_.out.push_back(st);
+            return;
         }
         for (int i = 1; i + 1 < poly.count; ++i)
-            if (setupTriangle(poly.v[0], poly.v[i], poly.v[i + 1], W, H, depth, draw.instId, t, st))
-                chunk.out.push_back(st);
+            if (setupTriangle(poly.v[0], poly.v[i], poly.v[i + 1], W_, H_, depth, draw_.instId, t, st))
+                chunk_.out.push_back(st);
     }
-}
+
+    const scene::Draw& draw_;
+    const scene::Primitive& prim_;
+    const scene::Material& material_;
+    const std::vector<glm::vec4>& clip_;
+    const std::vector<SubpixelXY>& snapped_;
+    const std::vector<uint32_t>& outcode_;
+    const std::vector<uint8_t>& facing_;
+    const ClipPlanes& planes_;
+    const KernelTable& kernels_;
+    Chunk& chunk_;
+    const int W_, H_;
+    const bool perspective_;
+    const bool useKernel_;
+    SetupBatch batch_;
+};
 
 }  // namespace
 
 void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
-                 FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats) {
+                 FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats,
+                 const KernelTable* kernels) {
+    const KernelTable& kernel = kernels ? *kernels : selectKernels();
     const ClipPlanes planes = makeClipPlanes(g.camera.znear, g.camera.infiniteFar() ? 0.0 : g.camera.zfar,
                                              g.camera.width, g.camera.height);
     size_t chunkCount = 0;
@@ -138,7 +219,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
 
     // Stages 2-4 per chunk, in parallel; each chunk bins into its own lists.
     parallelFor(size_t(0), chunks.size(), [&](size_t i) {
-        processChunk(scene, g, planes, chunks[i]);
+        ChunkSetup(scene, g, planes, kernel, chunks[i]).run();
         ThreadBinLists& bins = scratch.bins[i];
         for (auto& list : bins.lists) list.clear();
         binTriangles(grid, chunks[i].out.data(), 0, uint32_t(chunks[i].out.size()), bins);

@@ -15,6 +15,8 @@
 
 namespace tessera {
 
+struct KernelTable;
+
 /// Counters of one front-end run.
 struct FrontEndStats {
     uint64_t trianglesIn = 0;      // assembled from the index lists
@@ -35,7 +37,9 @@ struct FrontEndScratch {
 
 /// Runs stages 2-4 into `grid`, whose entries point into `scratch.setup` until the next
 /// call. Buffers are reused between frames to avoid reallocation and page faults.
+/// `kernels`: the table whose setup classifier to use (default: selectKernels()).
 void runFrontEnd(const scene::Scene& scene, const FrameGeometry& geometry, int binSize,
-                 FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats);
+                 FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats,
+                 const KernelTable* kernels = nullptr);
 
 }  // namespace tessera

@@ -48,11 +48,33 @@ struct TransformJob {
 };
 using TransformFn = void (*)(const TransformJob& job);
 
+/// What the stage 3 classifier (setup_isa.cpp) decided for one unclipped triangle.
+enum class SetupVerdict : uint8_t {
+    Setup,         // may cover a pixel centre, or undecided: scalar setup decides
+    DropEmpty,     // zero snapped area, or no pixel centre of the viewport in its box
+    DropNoCentre,  // a small box (kSmallBoxPixels) and no centre in it covered
+};
+
+/// Stage 3 job (setup_isa.cpp): verdicts for `count` triangles of one draw whose three
+/// vertices were snapped (no clipping needed), given by their vertex numbers. The vertex
+/// arrays are readable up to `count` rounded up to a multiple of 16 (pad with a valid vertex
+/// number); the draw has fewer than 2^30 vertices. Only `Setup` triangles can yield a record,
+/// and each drop is what setupSnappedTriangle + mayCoverACentre would decide.
+struct SetupClassifyJob {
+    const SubpixelXY* snapped;   // the draw's snapped vertices
+    const uint32_t* vertex[3];   // per candidate, its vertices in index-list order
+    uint32_t count;
+    int width, height;           // viewport, pixels
+    uint8_t* verdict;            // out: SetupVerdict per candidate, `count` rounded up as above
+};
+using SetupClassifyFn = void (*)(const SetupClassifyJob& job);
+
 struct KernelTable {
     Isa isa;
     RasterBinFn rasterBin;   // raster_isa.cpp
     ShadeBinFn shadeBin;     // shade_isa.cpp
     TransformFn transformPositions;  // transform_isa.cpp
+    SetupClassifyFn classifySetup;   // setup_isa.cpp
 };
 
 // The per-ISA entry points; each ISA's table lives in its raster_isa.cpp.
@@ -60,6 +82,10 @@ namespace scalar { const KernelTable& kernelTable(); void shadeBin(const ShadeBi
 namespace sse41 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
 namespace avx2 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
 namespace avx512 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
+namespace scalar { void classifySetup(const SetupClassifyJob&); }
+namespace sse41 { void classifySetup(const SetupClassifyJob&); }
+namespace avx2 { void classifySetup(const SetupClassifyJob&); }
+namespace avx512 { void classifySetup(const SetupClassifyJob&); }
 
 /// The table for `wanted` (else TESSERA_ISA from the environment, else the best the CPU
 /// supports), never above what the CPU supports or what was compiled. Throws

@@ -179,7 +179,8 @@ void rasterBin(const RasterBinJob& job) {
 }  // namespace
 
 const KernelTable& kernelTable() {
-    static constexpr KernelTable kTable{kThisIsa, &rasterBin, &shadeBin, &transformPositions};
+    static constexpr KernelTable kTable{kThisIsa, &rasterBin, &shadeBin, &transformPositions,
+                                         &classifySetup};
     return kTable;
 }
 

@@ -67,7 +67,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     local.transformMs = msSince(t0);
 
     const auto t1 = std::chrono::steady_clock::now();
-    runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd);
+    runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_);
     local.frontEndMs = msSince(t1);
 
     const auto t2 = std::chrono::steady_clock::now();
