@@ -58,6 +58,10 @@ TESSERA_FORCEINLINE vdouble8 operator+(vdouble8 a, vdouble8 b) {
 TESSERA_FORCEINLINE vdouble8 operator*(vdouble8 a, vdouble8 b) {
     return {_mm256_mul_pd(a.lo, b.lo), _mm256_mul_pd(a.hi, b.hi)};
 }
+/// IEEE division, correctly rounded (the view depth 1 / key of shade).
+TESSERA_FORCEINLINE vdouble8 operator/(vdouble8 a, vdouble8 b) {
+    return {_mm256_div_pd(a.lo, b.lo), _mm256_div_pd(a.hi, b.hi)};
+}
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble8 min(vdouble8 a, vdouble8 b) {
     return {_mm256_min_pd(a.lo, b.lo), _mm256_min_pd(a.hi, b.hi)};

@@ -57,6 +57,10 @@ TESSERA_FORCEINLINE vdouble16 operator+(vdouble16 a, vdouble16 b) {
 TESSERA_FORCEINLINE vdouble16 operator*(vdouble16 a, vdouble16 b) {
     return {_mm512_mul_pd(a.lo, b.lo), _mm512_mul_pd(a.hi, b.hi)};
 }
+/// IEEE division, correctly rounded (the view depth 1 / key of shade).
+TESSERA_FORCEINLINE vdouble16 operator/(vdouble16 a, vdouble16 b) {
+    return {_mm512_div_pd(a.lo, b.lo), _mm512_div_pd(a.hi, b.hi)};
+}
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble16 min(vdouble16 a, vdouble16 b) {
     return {_mm512_min_pd(a.lo, b.lo), _mm512_min_pd(a.hi, b.hi)};

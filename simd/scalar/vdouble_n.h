@@ -56,6 +56,11 @@ struct vdouble_n {
         for (int i = 0; i < N; ++i) a.v[i] *= b.v[i];
         return a;
     }
+    /// IEEE division, correctly rounded (the view depth 1 / key of shade).
+    friend TESSERA_FORCEINLINE vdouble_n operator/(vdouble_n a, vdouble_n b) {
+        for (int i = 0; i < N; ++i) a.v[i] /= b.v[i];
+        return a;
+    }
     /// a < b ? a : b, like minpd: b when either is NaN.
     friend TESSERA_FORCEINLINE vdouble_n min(vdouble_n a, vdouble_n b) {
         for (int i = 0; i < N; ++i) a.v[i] = a.v[i] < b.v[i] ? a.v[i] : b.v[i];

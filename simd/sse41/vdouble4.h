@@ -59,6 +59,10 @@ TESSERA_FORCEINLINE vdouble4 operator+(vdouble4 a, vdouble4 b) {
 TESSERA_FORCEINLINE vdouble4 operator*(vdouble4 a, vdouble4 b) {
     return {_mm_mul_pd(a.lo, b.lo), _mm_mul_pd(a.hi, b.hi)};
 }
+/// IEEE division, correctly rounded (the view depth 1 / key of shade).
+TESSERA_FORCEINLINE vdouble4 operator/(vdouble4 a, vdouble4 b) {
+    return {_mm_div_pd(a.lo, b.lo), _mm_div_pd(a.hi, b.hi)};
+}
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble4 min(vdouble4 a, vdouble4 b) {
     return {_mm_min_pd(a.lo, b.lo), _mm_min_pd(a.hi, b.hi)};

@@ -64,6 +64,7 @@ TESSERA_ISA_TEST(VDouble, BroadcastLoadStoreAndLaneOrder) {
 TESSERA_ISA_TEST(VDouble, ArithmeticMatchesIeeeDoubleBitForBit) {
     expectLanes("+", [](vdoublex a, vdoublex b) { return a + b; }, [](double a, double b) { return a + b; });
     expectLanes("*", [](vdoublex a, vdoublex b) { return a * b; }, [](double a, double b) { return a * b; });
+    expectLanes("/", [](vdoublex a, vdoublex b) { return a / b; }, [](double a, double b) { return a / b; });
     // minpd / maxpd semantics: the second operand when either is NaN or both are zeros.
     expectLanes("min", [](vdoublex a, vdoublex b) { return min(a, b); },
                 [](double a, double b) { return a < b ? a : b; });
