@@ -108,16 +108,229 @@ TESSERA_FORCEINLINE vfloatx finiteOrClamped(vfloatx v) {
     return select(v < vfloatx(-kMax), vfloatx(-kMax), v);
 }
 
+// The vertex data, flags and material of each lane's triangle, ready for the lane-wise
+// shading below. Filled either by gathers (lanes of several triangles) or, when every
+// covered lane shows one triangle, by scalar loads broadcast to all lanes: the same values
+// in the same lanes, so both give the same bits.
+struct TriangleLanes {
+    vfloatx clipX[3], clipY[3], clipW[3];
+    vec3x eye[3];
+    vec3x normal[3];   // kNormals only; vertex 0's where the draw has none (unused then)
+    vec3x color[3];    // kColors only; likewise
+    vintx flags;       // ShadeDrawFlags
+    vintx facing;      // kDoubleSided only: a Facing
+    MaterialLanes material;
+};
+
+// Every lane's triangle is (inst, prim): one draw record, three indices and the vertex
+// streams read once as scalars. The per-lane gathers below read the same elements.
+template <bool kColors, bool kNormals, bool kDoubleSided>
+TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, int32_t prim, TriangleLanes& t) {
+    const ShadeDraw& d = f.draws[f.drawOfInstance[inst]];
+    const uint32_t* tri = f.indices + d.indexBase + uint32_t(prim) * 3u;
+    const uint32_t v[3] = {d.vertexBase + tri[0], d.vertexBase + tri[1], d.vertexBase + tri[2]};
+    for (int k = 0; k < 3; ++k) {
+        t.clipX[k] = vfloatx(f.clipX[v[k]]);
+        t.clipY[k] = vfloatx(f.clipY[v[k]]);
+        t.clipW[k] = vfloatx(f.clipW[v[k]]);
+        t.eye[k] = {vfloatx(f.eyeX[v[k]]), vfloatx(f.eyeY[v[k]]), vfloatx(f.eyeZ[v[k]])};
+        if constexpr (kNormals) {
+            const uint32_t nv = (d.flags & kDrawHasNormals) ? v[k] : 0u;
+            t.normal[k] = {vfloatx(f.normalX[nv]), vfloatx(f.normalY[nv]), vfloatx(f.normalZ[nv])};
+        }
+        if constexpr (kColors) {
+            const uint32_t cv = (d.flags & kDrawHasColors) ? v[k] : 0u;
+            t.color[k] = {vfloatx(f.colorR[cv]), vfloatx(f.colorG[cv]), vfloatx(f.colorB[cv])};
+        }
+    }
+    t.flags = vintx(int32_t(d.flags));
+    if constexpr (kDoubleSided) t.facing = vintx(f.facing[d.triangleBase + uint32_t(prim)]);
+    t.material = broadcastMaterial(f.materials[d.material]);
+}
+
+// Lane i's triangle is (inst[i], prim[i]); every index in range (uncovered lanes carry a
+// covered lane's instance and primitive 0). `oneDraw`: every lane has instance
+// `firstInst`, so its draw's words and material are read once, not 20 gathers.
+template <bool kColors, bool kNormals, bool kDoubleSided>
+TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx prim, bool oneDraw,
+                                         int32_t firstInst, TriangleLanes& t) {
+    vintx vertexBase, indexBase, triBase;
+    if (oneDraw) {
+        const ShadeDraw& d = f.draws[f.drawOfInstance[firstInst]];
+        vertexBase = vintx(int32_t(d.vertexBase));
+        indexBase = vintx(int32_t(d.indexBase));
+        triBase = vintx(int32_t(d.triangleBase));
+        t.flags = vintx(int32_t(d.flags));
+        t.material = broadcastMaterial(f.materials[d.material]);
+    } else {
+        const int32_t* drawWords = reinterpret_cast<const int32_t*>(f.draws);
+        const vintx draw = gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), inst);
+        const vintx dw = draw * vintx(kDrawFields);
+        vertexBase = gather(drawWords, dw);
+        indexBase = gather(drawWords, dw + vintx(1));
+        triBase = gather(drawWords, dw + vintx(2));
+        t.flags = gather(drawWords, dw + vintx(4));
+        t.material = gatherMaterial(f.materials, gather(drawWords, dw + vintx(3)));
+    }
+    const int32_t* idx = reinterpret_cast<const int32_t*>(f.indices);
+    const vintx tri = indexBase + prim * vintx(3);
+    const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
+    const vmaskx hasColors = (t.flags & vintx(kDrawHasColors)) != vintx(0);
+    for (int k = 0; k < 3; ++k) {
+        const vintx v = vertexBase + gather(idx, tri + vintx(k));
+        t.clipX[k] = gather(f.clipX, v);
+        t.clipY[k] = gather(f.clipY, v);
+        t.clipW[k] = gather(f.clipW, v);
+        t.eye[k] = gather3(f.eyeX, f.eyeY, f.eyeZ, v);
+        if constexpr (kNormals) t.normal[k] = gather3(f.normalX, f.normalY, f.normalZ, select(hasNormals, v, vintx(0)));
+        if constexpr (kColors) t.color[k] = gather3(f.colorR, f.colorG, f.colorB, select(hasColors, v, vintx(0)));
+    }
+    if constexpr (kDoubleSided) t.facing = gather(f.facing, triBase + prim);
+}
+
+// Colour, shading normal and albedo of the pixels (x0 + lane, y) on their lanes' triangles,
+// into out[0..2], out[4..6], out[7..9] (out[3], alpha, too); lanes off `covered` get zeros.
+template <bool kColors, bool kNormals, bool kDoubleSided>
+TESSERA_FORCEINLINE void shadeLanes(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vmaskx covered,
+                                    float (*out)[kLanes]) {
+    const vec3x forward = broadcast3(f.forward);
+    const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
+    // Perspective-correct barycentrics at the pixel centre from the clip-space
+    // vertices: sum b_i (x_i - ndc.x w_i) = 0 and the same for y (barycentrics.h).
+    const vfloatx px = toFloat(vintx(x0) + vintx(step)) + vfloatx(0.5f);
+    const vfloatx ndcX = px * vfloatx(invW) * vfloatx(2.0f) - vfloatx(1.0f);
+    const vfloatx ndcY = vfloatx(1.0f) - (vfloatx(float(y) + 0.5f) * vfloatx(invH)) * vfloatx(2.0f);
+    const vfloatx a0 = t.clipX[0] - ndcX * t.clipW[0];
+    const vfloatx a1 = t.clipX[1] - ndcX * t.clipW[1];
+    const vfloatx a2 = t.clipX[2] - ndcX * t.clipW[2];
+    const vfloatx d0 = t.clipY[0] - ndcY * t.clipW[0];
+    const vfloatx d1 = t.clipY[1] - ndcY * t.clipW[1];
+    const vfloatx d2 = t.clipY[2] - ndcY * t.clipW[2];
+    const vfloatx m00 = a1 - a0, m01 = a2 - a0, m10 = d1 - d0, m11 = d2 - d0;
+    const vfloatx det = m00 * m11 - m01 * m10;
+    const vmaskx solvable = det != vfloatx(0.0f);
+    const vfloatx safeDet = select(solvable, det, vfloatx(1.0f));
+    vfloatx b1 = select(solvable, (m01 * d0 - a0 * m11) / safeDet, vfloatx(1.0f / 3.0f));
+    vfloatx b2 = select(solvable, (a0 * m10 - m00 * d0) / safeDet, vfloatx(1.0f / 3.0f));
+    // Clamp to the triangle: on-edge centres may sit a rounding error outside.
+    b1 = maxZero(b1);
+    b2 = maxZero(b2);
+    const vfloatx sum = b1 + b2;
+    const vmaskx over = sum > vfloatx(1.0f);
+    b1 = select(over, b1 / sum, b1);
+    b2 = select(over, b2 / sum, b2);
+    const vfloatx b0 = vfloatx(1.0f) - b1 - b2;
+
+    const vec3x& p0 = t.eye[0];
+    const vec3x& p1 = t.eye[1];
+    const vec3x& p2 = t.eye[2];
+    const vec3x p = p0 * b0 + p1 * b1 + p2 * b2;
+
+    // Shading normal: interpolated unit vertex normals when all three are usable,
+    // else the face normal (towards the front side); double-sided back faces flip.
+    auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
+    vec3x nInterp{vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)};
+    vmaskx useInterp(false);
+    if constexpr (kNormals) {
+        const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
+        nInterp = t.normal[0] * b0 + t.normal[1] * b1 + t.normal[2] * b2;
+        useInterp = hasNormals & usable(t.normal[0]) & usable(t.normal[1]) & usable(t.normal[2]) & usable(nInterp);
+    }
+    vec3x face = cross(p1 - p0, p2 - p0);
+    const vmaskx mirrored = (t.flags & vintx(kDrawMirrored)) != vintx(0);
+    face = select3(mirrored, vec3x{-face.x, -face.y, -face.z}, face);
+    face = select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
+    vec3x nrm = select3(useInterp, nInterp, face);
+    nrm = nrm / sqrt(dot(nrm, nrm));
+    if constexpr (kDoubleSided) {
+        const vmaskx back = t.facing == vintx(1);  // Facing::Back
+        const vmaskx flip = back & ((t.flags & vintx(kDrawDoubleSided)) != vintx(0));
+        nrm = select3(flip, vec3x{-nrm.x, -nrm.y, -nrm.z}, nrm);
+    }
+    const vfloatx nLen = sqrt(dot(nrm, nrm));
+
+    // Material terms, with COLOR_0 applied per pixel.
+    const MaterialLanes& m = t.material;
+    vec3x color{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
+    if constexpr (kColors) {
+        const vmaskx hasColors = (t.flags & vintx(kDrawHasColors)) != vintx(0);
+        const vec3x c = t.color[0] * b0 + t.color[1] * b1 + t.color[2] * b2;
+        color = select3(hasColors, c, color);
+    }
+    const vec3x rDiffuse{m.diffuse.x * color.x, m.diffuse.y * color.y, m.diffuse.z * color.z};
+    const vec3x rAmbient{m.ambient.x * color.x, m.ambient.y * color.y, m.ambient.z * color.z};
+    const vec3x rSpecular{m.specular0 + m.specular1.x * color.x, m.specular0 + m.specular1.y * color.y,
+                          m.specular0 + m.specular1.z * color.z};
+
+    const vec3x toEye = f.perspective ? vec3x{-p.x, -p.y, -p.z} : vec3x{-forward.x, -forward.y, -forward.z};
+    const vfloatx eLen = sqrt(dot(toEye, toEye));
+    vec3x rgb = rAmbient * vfloatx(0.05f) + m.emitted;
+    for (uint32_t li = 0; li < f.lightCount; ++li) {
+        const ShadeLight& L = f.lights[li];
+        const vec3x dir = broadcast3(L.direction);
+        vec3x radiance = broadcast3(L.radiance);
+        if (L.type == 0) {  // directional
+            rgb = rgb + blinnPhong(nrm, nLen, vec3x{-dir.x, -dir.y, -dir.z}, vfloatx(1.0f), toEye, eLen,
+                                   radiance, rDiffuse, rSpecular, m.exponent, covered);
+            continue;
+        }
+        const vec3x toLight = broadcast3(L.positionRel) - p;
+        const vfloatx d = sqrt(dot(toLight, toLight));
+        const vmaskx lit = covered & (d > vfloatx(0.0f));  // a light at the point adds nothing
+        vfloatx dd = d * d;
+        dd = select(dd > vfloatx(1e-8f), dd, vfloatx(1e-8f));
+        vfloatx scale = vfloatx(1.0f) / dd;
+        if (L.range > 0.0f) {
+            const vfloatx q = d / vfloatx(L.range);
+            scale = scale * clamp01(vfloatx(1.0f) - q * q * q * q);
+        }
+        if (L.type == 2) {  // spot
+            const vfloatx safeD = select(lit, d, vfloatx(1.0f));
+            const vfloatx cosTheta = -dot(dir, toLight) / safeD;
+            const float span = L.cosInner - L.cosOuter > 1e-3f ? L.cosInner - L.cosOuter : 1e-3f;
+            const vfloatx tt = clamp01((cosTheta - vfloatx(L.cosOuter)) / vfloatx(span));
+            scale = scale * (tt * tt);
+        }
+        // Clamp: infinite radiance times a zero cosine would be NaN (a black pixel).
+        radiance = radiance * scale;
+        radiance = {min(radiance.x, vfloatx(3.40282347e38f)), min(radiance.y, vfloatx(3.40282347e38f)),
+                    min(radiance.z, vfloatx(3.40282347e38f))};
+        rgb = rgb + blinnPhong(nrm, nLen, toLight, d, toEye, eLen, radiance, rDiffuse, rSpecular, m.exponent,
+                               lit & (scale != vfloatx(0.0f)));
+    }
+    storeu(out[0], select(covered, finiteOrClamped(rgb.x), vfloatx(0.0f)));
+    storeu(out[1], select(covered, finiteOrClamped(rgb.y), vfloatx(0.0f)));
+    storeu(out[2], select(covered, finiteOrClamped(rgb.z), vfloatx(0.0f)));
+    storeu(out[3], select(covered, vfloatx(1.0f), vfloatx(0.0f)));
+    storeu(out[4], select(covered, nrm.x, vfloatx(0.0f)));
+    storeu(out[5], select(covered, nrm.y, vfloatx(0.0f)));
+    storeu(out[6], select(covered, nrm.z, vfloatx(0.0f)));
+    storeu(out[7], select(covered, rDiffuse.x, vfloatx(0.0f)));
+    storeu(out[8], select(covered, rDiffuse.y, vfloatx(0.0f)));
+    storeu(out[9], select(covered, rDiffuse.z, vfloatx(0.0f)));
+}
+
+// Three planes of kLanes floats to kLanes xyz triples (normal and albedo layers).
+TESSERA_FORCEINLINE void storeInterleaved3(float* p, const float* a, const float* b, const float* c) {
+    for (int i = 0; i < kLanes; ++i) {
+        p[3 * i] = a[i];
+        p[3 * i + 1] = b[i];
+        p[3 * i + 2] = c[i];
+    }
+}
+
 // One kernel body, compiled for every combination of the streams a frame needs: a frame
 // without vertex colours never gathers them, without normals never gathers normals, etc.
 template <bool kColors, bool kNormals, bool kScalarPath, bool kDoubleSided>
 void shadeBinT(const ShadeBinJob& job) {
     const ShadeFrame& f = *job.frame;
-    const vintx laneStep(step);
-    const int32_t* drawWords = reinterpret_cast<const int32_t*>(f.draws);
-    const int32_t* idx = reinterpret_cast<const int32_t*>(f.indices);
-    const vec3x forward = broadcast3(f.forward);
-    const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
+    const vfloatx inf(__builtin_inff()), zeroF(0.0f);
+    // The targets in locals: stores through float* could alias `job`'s fields, so the
+    // compiler would reload each pointer after every store.
+    float* const rgbaOut = job.rgba;
+    float* const zOut = job.z;
+    float* const normalOut = job.normal;
+    float* const albedoOut = job.albedo;
 
     for (int y = job.y0; y < job.y1; ++y) {
         for (int x0 = job.x0; x0 < job.x1; x0 += kLanes) {
@@ -134,203 +347,95 @@ void shadeBinT(const ShadeBinJob& job) {
                     primBuf[i] = i < n ? int32_t(job.primId[row + size_t(i)]) : 0;
                 }
             }
-            const vintx inst = vintx::loadu(instBuf);
+            const vintx inst = vintx::load(instBuf);
             const vmaskx covered = inst != vintx(-1);
             const uint32_t coveredBits = movemask(covered);
-            alignas(64) float out[12][kLanes];
+
+            // Background only (the common case around a model): zeros and Z = +inf,
+            // stored straight, nothing shaded.
+            if (coveredBits == 0 && full) {
+                for (int c = 0; c < 4; ++c) storeu(rgbaOut + row * 4 + size_t(c * kLanes), zeroF);
+                storeu(zOut + row, inf);
+                for (int c = 0; c < 3; ++c) {
+                    if (normalOut) storeu(normalOut + row * 3 + size_t(c * kLanes), zeroF);
+                    if (albedoOut) storeu(albedoOut + row * 3 + size_t(c * kLanes), zeroF);
+                }
+                continue;
+            }
+
+            alignas(64) float out[10][kLanes];
             if (coveredBits == 0) {
-                for (int c = 0; c < 12; ++c) storeu(out[c], vfloatx(0.0f));
+                for (int c = 0; c < 10; ++c) storeu(out[c], zeroF);
             } else {
-                // Uncovered lanes take the first covered lane's instance: every index they
-                // read is then in range, and their results are masked off below.
-                const int32_t firstInst = instBuf[__builtin_ctz(coveredBits)];
+                // Uncovered lanes take the first covered lane's instance (and primitive):
+                // every index they read is then in range, and their results are masked off.
+                const int first = __builtin_ctz(coveredBits);
+                const int32_t firstInst = instBuf[first], firstPrim = primBuf[first];
                 const vintx safeInst = select(covered, inst, vintx(firstInst));
-                const vintx prim = select(covered, vintx::loadu(primBuf), vintx(0));
-                // One instance in the whole group (the common case: a row of one mesh): its
-                // draw's words and material once, broadcast, instead of 20 gathers.
                 const bool oneDraw = all(safeInst == vintx(firstInst));
-                vintx vertexBase, indexBase, triBase, material, flags;
-                const ShadeMaterial* oneMaterial = nullptr;
-                if (oneDraw) {
-                    const ShadeDraw& d = f.draws[f.drawOfInstance[firstInst]];
-                    vertexBase = vintx(int32_t(d.vertexBase));
-                    indexBase = vintx(int32_t(d.indexBase));
-                    triBase = vintx(int32_t(d.triangleBase));
-                    material = vintx(int32_t(d.material));
-                    flags = vintx(int32_t(d.flags));
-                    oneMaterial = &f.materials[d.material];
+                // One triangle under every covered lane (the common case for big triangles):
+                // its data read once as scalars and broadcast; else per-lane gathers.
+                const bool oneTriangle =
+                    oneDraw && all(select(covered, vintx::load(primBuf), vintx(firstPrim)) == vintx(firstPrim));
+                const uint32_t drawFlags = f.draws[f.drawOfInstance[firstInst]].flags;
+                // Lanes of textured materials go to the scalar reference, per lane; a group
+                // of one textured draw needs no vector shading at all.
+                uint32_t scalarLanes = 0;
+                if (oneDraw && kScalarPath && (drawFlags & kDrawScalarPath)) {
+                    for (int c = 0; c < 10; ++c) storeu(out[c], zeroF);
+                    scalarLanes = coveredBits;
                 } else {
-                    const vintx draw = gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), safeInst);
-                    const vintx dw = draw * vintx(kDrawFields);
-                    vertexBase = gather(drawWords, dw);
-                    indexBase = gather(drawWords, dw + vintx(1));
-                    triBase = gather(drawWords, dw + vintx(2));
-                    material = gather(drawWords, dw + vintx(3));
-                    flags = gather(drawWords, dw + vintx(4));
-                }
-                const vintx tri = indexBase + prim * vintx(3);
-                const vintx v0 = vertexBase + gather(idx, tri);
-                const vintx v1 = vertexBase + gather(idx, tri + vintx(1));
-                const vintx v2 = vertexBase + gather(idx, tri + vintx(2));
-
-                // Perspective-correct barycentrics at the pixel centre from the clip-space
-                // vertices: sum b_i (x_i - ndc.x w_i) = 0 and the same for y (barycentrics.h).
-                const vfloatx px = toFloat(vintx(x0) + laneStep) + vfloatx(0.5f);
-                const vfloatx ndcX = px * vfloatx(invW) * vfloatx(2.0f) - vfloatx(1.0f);
-                const vfloatx ndcY = vfloatx(1.0f) - (vfloatx(float(y) + 0.5f) * vfloatx(invH)) * vfloatx(2.0f);
-                const vfloatx a0 = gather(f.clipX, v0) - ndcX * gather(f.clipW, v0);
-                const vfloatx a1 = gather(f.clipX, v1) - ndcX * gather(f.clipW, v1);
-                const vfloatx a2 = gather(f.clipX, v2) - ndcX * gather(f.clipW, v2);
-                const vfloatx d0 = gather(f.clipY, v0) - ndcY * gather(f.clipW, v0);
-                const vfloatx d1 = gather(f.clipY, v1) - ndcY * gather(f.clipW, v1);
-                const vfloatx d2 = gather(f.clipY, v2) - ndcY * gather(f.clipW, v2);
-                const vfloatx m00 = a1 - a0, m01 = a2 - a0, m10 = d1 - d0, m11 = d2 - d0;
-                const vfloatx det = m00 * m11 - m01 * m10;
-                const vmaskx solvable = det != vfloatx(0.0f);
-                const vfloatx safeDet = select(solvable, det, vfloatx(1.0f));
-                vfloatx b1 = select(solvable, (m01 * d0 - a0 * m11) / safeDet, vfloatx(1.0f / 3.0f));
-                vfloatx b2 = select(solvable, (a0 * m10 - m00 * d0) / safeDet, vfloatx(1.0f / 3.0f));
-                // Clamp to the triangle: on-edge centres may sit a rounding error outside.
-                b1 = maxZero(b1);
-                b2 = maxZero(b2);
-                const vfloatx sum = b1 + b2;
-                const vmaskx over = sum > vfloatx(1.0f);
-                b1 = select(over, b1 / sum, b1);
-                b2 = select(over, b2 / sum, b2);
-                const vfloatx b0 = vfloatx(1.0f) - b1 - b2;
-
-                const vec3x p0 = gather3(f.eyeX, f.eyeY, f.eyeZ, v0);
-                const vec3x p1 = gather3(f.eyeX, f.eyeY, f.eyeZ, v1);
-                const vec3x p2 = gather3(f.eyeX, f.eyeY, f.eyeZ, v2);
-                const vec3x p = p0 * b0 + p1 * b1 + p2 * b2;
-
-                // Shading normal: interpolated unit vertex normals when all three are usable,
-                // else the face normal (towards the front side); double-sided back faces flip.
-                auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
-                vec3x nInterp{vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)};
-                vmaskx useInterp(false);
-                if constexpr (kNormals) {
-                    const vmaskx hasNormals = (flags & vintx(kDrawHasNormals)) != vintx(0);
-                    const vintx nv0 = select(hasNormals, v0, vintx(0)), nv1 = select(hasNormals, v1, vintx(0)),
-                                nv2 = select(hasNormals, v2, vintx(0));
-                    const vec3x n0 = gather3(f.normalX, f.normalY, f.normalZ, nv0);
-                    const vec3x n1 = gather3(f.normalX, f.normalY, f.normalZ, nv1);
-                    const vec3x n2 = gather3(f.normalX, f.normalY, f.normalZ, nv2);
-                    nInterp = n0 * b0 + n1 * b1 + n2 * b2;
-                    useInterp = hasNormals & usable(n0) & usable(n1) & usable(n2) & usable(nInterp);
-                }
-                vec3x face = cross(p1 - p0, p2 - p0);
-                const vmaskx mirrored = (flags & vintx(kDrawMirrored)) != vintx(0);
-                face = select3(mirrored, vec3x{-face.x, -face.y, -face.z}, face);
-                face = select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
-                vec3x nrm = select3(useInterp, nInterp, face);
-                nrm = nrm / sqrt(dot(nrm, nrm));
-                if constexpr (kDoubleSided) {
-                    const vintx facing = gather(f.facing, triBase + prim);
-                    const vmaskx back = facing == vintx(1);  // Facing::Back
-                    const vmaskx flip = back & ((flags & vintx(kDrawDoubleSided)) != vintx(0));
-                    nrm = select3(flip, vec3x{-nrm.x, -nrm.y, -nrm.z}, nrm);
-                }
-                const vfloatx nLen = sqrt(dot(nrm, nrm));
-
-                // Material terms, with COLOR_0 applied per pixel.
-                const MaterialLanes m =
-                    oneMaterial ? broadcastMaterial(*oneMaterial) : gatherMaterial(f.materials, material);
-                vec3x color{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
-                if constexpr (kColors) {
-                    const vmaskx hasColors = (flags & vintx(kDrawHasColors)) != vintx(0);
-                    const vintx cv0 = select(hasColors, v0, vintx(0)), cv1 = select(hasColors, v1, vintx(0)),
-                                cv2 = select(hasColors, v2, vintx(0));
-                    const vec3x c = gather3(f.colorR, f.colorG, f.colorB, cv0) * b0 +
-                                    gather3(f.colorR, f.colorG, f.colorB, cv1) * b1 +
-                                    gather3(f.colorR, f.colorG, f.colorB, cv2) * b2;
-                    color = select3(hasColors, c, color);
-                }
-                const vec3x rDiffuse{m.diffuse.x * color.x, m.diffuse.y * color.y, m.diffuse.z * color.z};
-                const vec3x rAmbient{m.ambient.x * color.x, m.ambient.y * color.y, m.ambient.z * color.z};
-                const vec3x rSpecular{m.specular0 + m.specular1.x * color.x, m.specular0 + m.specular1.y * color.y,
-                                      m.specular0 + m.specular1.z * color.z};
-
-                const vec3x toEye = f.perspective ? vec3x{-p.x, -p.y, -p.z} : vec3x{-forward.x, -forward.y, -forward.z};
-                const vfloatx eLen = sqrt(dot(toEye, toEye));
-                vec3x rgb = rAmbient * vfloatx(0.05f) + m.emitted;
-                for (uint32_t li = 0; li < f.lightCount; ++li) {
-                    const ShadeLight& L = f.lights[li];
-                    const vec3x dir = broadcast3(L.direction);
-                    vec3x radiance = broadcast3(L.radiance);
-                    if (L.type == 0) {  // directional
-                        rgb = rgb + blinnPhong(nrm, nLen, vec3x{-dir.x, -dir.y, -dir.z}, vfloatx(1.0f), toEye, eLen,
-                                               radiance, rDiffuse, rSpecular, m.exponent, covered);
-                        continue;
+                    TriangleLanes t;
+                    if (oneTriangle) {
+                        broadcastTriangle<kColors, kNormals, kDoubleSided>(f, firstInst, firstPrim, t);
+                    } else {
+                        const vintx prim = select(covered, vintx::load(primBuf), vintx(0));
+                        gatherTriangles<kColors, kNormals, kDoubleSided>(f, safeInst, prim, oneDraw, firstInst, t);
                     }
-                    const vec3x toLight = broadcast3(L.positionRel) - p;
-                    const vfloatx d = sqrt(dot(toLight, toLight));
-                    const vmaskx lit = covered & (d > vfloatx(0.0f));  // a light at the point adds nothing
-                    vfloatx d2 = d * d;
-                    d2 = select(d2 > vfloatx(1e-8f), d2, vfloatx(1e-8f));
-                    vfloatx scale = vfloatx(1.0f) / d2;
-                    if (L.range > 0.0f) {
-                        const vfloatx q = d / vfloatx(L.range);
-                        scale = scale * clamp01(vfloatx(1.0f) - q * q * q * q);
-                    }
-                    if (L.type == 2) {  // spot
-                        const vfloatx safeD = select(lit, d, vfloatx(1.0f));
-                        const vfloatx cosTheta = -dot(dir, toLight) / safeD;
-                        const float span = L.cosInner - L.cosOuter > 1e-3f ? L.cosInner - L.cosOuter : 1e-3f;
-                        const vfloatx t = clamp01((cosTheta - vfloatx(L.cosOuter)) / vfloatx(span));
-                        scale = scale * (t * t);
-                    }
-                    // Clamp: infinite radiance times a zero cosine would be NaN (a black pixel).
-                    radiance = radiance * scale;
-                    radiance = {min(radiance.x, vfloatx(3.40282347e38f)), min(radiance.y, vfloatx(3.40282347e38f)),
-                                min(radiance.z, vfloatx(3.40282347e38f))};
-                    rgb = rgb + blinnPhong(nrm, nLen, toLight, d, toEye, eLen, radiance, rDiffuse, rSpecular,
-                                           m.exponent, lit & (scale != vfloatx(0.0f)));
+                    shadeLanes<kColors, kNormals, kDoubleSided>(f, t, x0, y, covered, out);
+                    if (kScalarPath && !oneDraw)
+                        scalarLanes = movemask(covered & ((t.flags & vintx(kDrawScalarPath)) != vintx(0)));
                 }
-                storeu(out[0], select(covered, finiteOrClamped(rgb.x), vfloatx(0.0f)));
-                storeu(out[1], select(covered, finiteOrClamped(rgb.y), vfloatx(0.0f)));
-                storeu(out[2], select(covered, finiteOrClamped(rgb.z), vfloatx(0.0f)));
-                storeu(out[3], select(covered, vfloatx(1.0f), vfloatx(0.0f)));
-                storeu(out[4], select(covered, nrm.x, vfloatx(0.0f)));
-                storeu(out[5], select(covered, nrm.y, vfloatx(0.0f)));
-                storeu(out[6], select(covered, nrm.z, vfloatx(0.0f)));
-                storeu(out[7], select(covered, rDiffuse.x, vfloatx(0.0f)));
-                storeu(out[8], select(covered, rDiffuse.y, vfloatx(0.0f)));
-                storeu(out[9], select(covered, rDiffuse.z, vfloatx(0.0f)));
-                // Lanes of textured materials: the scalar reference, per lane.
-                const uint32_t scalarLanes =
-                    kScalarPath ? movemask(covered & ((flags & vintx(kDrawScalarPath)) != vintx(0))) : 0u;
                 for (int i = 0; i < kLanes; ++i)
                     if (scalarLanes >> i & 1) {
                         float rgbS[3], nS[3], aS[3];
-                        f.scalarShade(f.scalarContext, uint32_t(instBuf[i]), uint32_t(primBuf[i]), x0 + i, y, rgbS, nS, aS);
+                        f.scalarShade(f.scalarContext, uint32_t(instBuf[i]), uint32_t(primBuf[i]), x0 + i, y, rgbS,
+                                      nS, aS);
                         for (int c = 0; c < 3; ++c) {
                             out[c][i] = rgbS[c];
+                            out[3][i] = 1.0f;
                             out[4 + c][i] = nS[c];
                             out[7 + c][i] = aS[c];
                         }
                     }
             }
-            // Outputs: a full group's RGBA as one register transpose, the rest per pixel
-            // without branches in the loops (the null targets decided once per group).
+            // Outputs: a full group's RGBA as one register transpose and its Z in vectors
+            // (1 / key or -key in double, rounded once: the scalar loop's bits; a key is
+            // never NaN, so times -1 is the negation), the rest
+            // per pixel without branches in the loops (the null targets decided once).
             if (full) {
-                storeInterleaved4(job.rgba + row * 4, vfloatx::load(out[0]), vfloatx::load(out[1]),
+                storeInterleaved4(rgbaOut + row * 4, vfloatx::load(out[0]), vfloatx::load(out[1]),
                                   vfloatx::load(out[2]), vfloatx::load(out[3]));
-            } else {
-                for (int i = 0; i < n; ++i)
-                    for (int c = 0; c < 4; ++c) job.rgba[(row + size_t(i)) * 4 + size_t(c)] = out[c][i];
+                const vdoublex key = vdoublex::loadu(job.depthKey + row);
+                const vfloatx z = f.perspective ? toFloat(vdoublex(1.0) / key) : toFloat(key * vdoublex(-1.0));
+                storeu(zOut + row, select(covered, z, inf));
+                if (normalOut) storeInterleaved3(normalOut + row * 3, out[4], out[5], out[6]);
+                if (albedoOut) storeInterleaved3(albedoOut + row * 3, out[7], out[8], out[9]);
+                continue;
             }
+            for (int i = 0; i < n; ++i)
+                for (int c = 0; c < 4; ++c) rgbaOut[(row + size_t(i)) * 4 + size_t(c)] = out[c][i];
             for (int i = 0; i < n; ++i) {
                 const size_t p = row + size_t(i);
                 const double key = job.depthKey[p];
-                job.z[p] = instBuf[i] == -1 ? __builtin_inff() : float(f.perspective ? 1.0 / key : -key);
+                zOut[p] = instBuf[i] == -1 ? __builtin_inff() : float(f.perspective ? 1.0 / key : -key);
             }
-            if (job.normal)
+            if (normalOut)
                 for (int i = 0; i < n; ++i)
-                    for (int c = 0; c < 3; ++c) job.normal[(row + size_t(i)) * 3 + size_t(c)] = out[4 + c][i];
-            if (job.albedo)
+                    for (int c = 0; c < 3; ++c) normalOut[(row + size_t(i)) * 3 + size_t(c)] = out[4 + c][i];
+            if (albedoOut)
                 for (int i = 0; i < n; ++i)
-                    for (int c = 0; c < 3; ++c) job.albedo[(row + size_t(i)) * 3 + size_t(c)] = out[7 + c][i];
+                    for (int c = 0; c < 3; ++c) albedoOut[(row + size_t(i)) * 3 + size_t(c)] = out[7 + c][i];
         }
     }
 }
