@@ -159,7 +159,17 @@ void rasterBin(const RasterBinJob& job) {
         }
     }
 
-    // Copy out: each tile row is 8 contiguous pixels of one image row.
+    // Copy out: each tile row is 8 contiguous pixels of one image row. Full rows (all but
+    // the image's right edge) as fixed-size copies the compiler inlines into a few vector
+    // moves; a variable size would be a library call per row and layer.
+    // (The pointers in locals: the stores could alias `job`, forcing reloads.)
+    double* const depthKey = job.depthKey;
+    uint32_t* const instId = job.instId;
+    uint32_t* const primId = job.primId;
+    const double* const scratchDepth = job.scratchDepth;
+    const uint32_t* const scratchInst = job.scratchInst;
+    const uint32_t* const scratchPrim = job.scratchPrim;
+    const size_t stride = size_t(job.stride);
     for (int ity = 0; ity < tilesY; ++ity)
         for (int itx = 0; itx < tilesX; ++itx) {
             const int tx = bin.x0 + itx * kTileSize, ty = bin.y0 + ity * kTileSize;
@@ -167,11 +177,19 @@ void rasterBin(const RasterBinJob& job) {
             const int h = bin.y1 - ty < kTileSize ? bin.y1 - ty : kTileSize;
             const int tileBase = (ity * tilesX + itx) * kTilePixels;
             for (int y = 0; y < h; ++y) {
-                const size_t dst = size_t(ty + y) * size_t(job.stride) + size_t(tx);
+                const size_t dst = size_t(ty + y) * stride + size_t(tx);
                 const int src = tileBase + y * kTileSize;
-                std::memcpy(job.depthKey + dst, job.scratchDepth + src, size_t(w) * sizeof(double));
-                std::memcpy(job.instId + dst, job.scratchInst + src, size_t(w) * sizeof(uint32_t));
-                std::memcpy(job.primId + dst, job.scratchPrim + src, size_t(w) * sizeof(uint32_t));
+                if (w == kTileSize) {
+                    std::memcpy(depthKey + dst, scratchDepth + src, kTileSize * sizeof(double));
+                    std::memcpy(instId + dst, scratchInst + src, kTileSize * sizeof(uint32_t));
+                    std::memcpy(primId + dst, scratchPrim + src, kTileSize * sizeof(uint32_t));
+                } else {
+                    for (int x = 0; x < w; ++x) {
+                        depthKey[dst + size_t(x)] = scratchDepth[src + x];
+                        instId[dst + size_t(x)] = scratchInst[src + x];
+                        primId[dst + size_t(x)] = scratchPrim[src + x];
+                    }
+                }
             }
         }
 }
