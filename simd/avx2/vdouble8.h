@@ -66,6 +66,10 @@ TESSERA_FORCEINLINE vdouble8 abs(vdouble8 a) {
     const __m256d m = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffll));
     return {_mm256_and_pd(a.lo, m), _mm256_and_pd(a.hi, m)};
 }
+/// IEEE division, correctly rounded (the view depth 1 / key of shade).
+TESSERA_FORCEINLINE vdouble8 operator/(vdouble8 a, vdouble8 b) {
+    return {_mm256_div_pd(a.lo, b.lo), _mm256_div_pd(a.hi, b.hi)};
+}
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble8 min(vdouble8 a, vdouble8 b) {
     return {_mm256_min_pd(a.lo, b.lo), _mm256_min_pd(a.hi, b.hi)};

@@ -66,6 +66,10 @@ TESSERA_FORCEINLINE vdouble16 abs(vdouble16 a) {
     return {_mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(a.lo), m)),
             _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(a.hi), m))};
 }
+/// IEEE division, correctly rounded (the view depth 1 / key of shade).
+TESSERA_FORCEINLINE vdouble16 operator/(vdouble16 a, vdouble16 b) {
+    return {_mm512_div_pd(a.lo, b.lo), _mm512_div_pd(a.hi, b.hi)};
+}
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble16 min(vdouble16 a, vdouble16 b) {
     return {_mm512_min_pd(a.lo, b.lo), _mm512_min_pd(a.hi, b.hi)};

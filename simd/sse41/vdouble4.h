@@ -67,6 +67,10 @@ TESSERA_FORCEINLINE vdouble4 abs(vdouble4 a) {
     const __m128d m = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffll));
     return {_mm_and_pd(a.lo, m), _mm_and_pd(a.hi, m)};
 }
+/// IEEE division, correctly rounded (the view depth 1 / key of shade).
+TESSERA_FORCEINLINE vdouble4 operator/(vdouble4 a, vdouble4 b) {
+    return {_mm_div_pd(a.lo, b.lo), _mm_div_pd(a.hi, b.hi)};
+}
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble4 min(vdouble4 a, vdouble4 b) {
     return {_mm_min_pd(a.lo, b.lo), _mm_min_pd(a.hi, b.hi)};
