@@ -5,6 +5,8 @@
 #include "core/frame_targets.h"
 
 #include <algorithm>
+#include <cstddef>
+#include <limits>
 
 namespace tessera {
 
@@ -21,6 +23,25 @@ void VisibilityBuffer::clear() {
     std::fill(depthKey.begin(), depthKey.end(), kBackgroundDepthKey);
     std::fill(instId.begin(), instId.end(), kNoId);
     std::fill(primId.begin(), primId.end(), kNoId);
+}
+
+void VisibilityBuffer::clear(const RectPx& r) {
+    for (int y = r.y0; y < r.y1; ++y) {
+        const size_t row = index(r.x0, y), n = size_t(r.x1 - r.x0);
+        std::fill_n(depthKey.data() + row, n, kBackgroundDepthKey);
+        std::fill_n(instId.data() + row, n, kNoId);
+        std::fill_n(primId.data() + row, n, kNoId);
+    }
+}
+
+void FrameTargets::writeBackground(const RectPx& r) {
+    for (int y = r.y0; y < r.y1; ++y) {
+        const size_t row = size_t(y) * size_t(width) + size_t(r.x0), n = size_t(r.x1 - r.x0);
+        std::fill_n(rgba.data() + row * 4, n * 4, 0.0f);
+        std::fill_n(z.data() + row, n, std::numeric_limits<float>::infinity());
+        if (!normal.empty()) std::fill_n(normal.data() + row * 3, n * 3, 0.0f);
+        if (!albedo.empty()) std::fill_n(albedo.data() + row * 3, n * 3, 0.0f);
+    }
 }
 
 void FrameTargets::resize(int w, int h, bool withNormal, bool withAlbedo) {

@@ -38,6 +38,7 @@ struct VisibilityBuffer {
 
     void resize(int w, int h);
     void clear();  // background everywhere
+    void clear(const RectPx& r);  // background in `r` only
     size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
     bool covered(size_t i) const { return instId[i] != kNoId; }
 };
@@ -52,6 +53,8 @@ struct FrameTargets {
 
     /// Sizes the targets; contents are undefined until shaded (shadeRect writes them all).
     void resize(int w, int h, bool withNormal, bool withAlbedo);
+    /// What shading writes for background pixels, in `r`: colour, N and albedo 0, Z +inf.
+    void writeBackground(const RectPx& r);
 };
 
 }  // namespace tessera

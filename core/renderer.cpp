@@ -74,12 +74,17 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     vb.resize(camera.width, camera.height);
     if (targets) targets->resize(camera.width, camera.height, options_.normalLayer, options_.albedoLayer);
     parallelFor(size_t(0), grid_.binCount(), [&](size_t bin) {
+        const RectPx rect = grid_.binRect(int(bin % size_t(grid_.binsX)), int(bin / size_t(grid_.binsX)));
+        if (grid_.lists[bin].empty()) {
+            // Nothing drawn here: background written once, nothing read back (the kernels
+            // would clear a scratch, copy it out and shade it into the same bytes).
+            vb.clear(rect);
+            if (targets) targets->writeBackground(rect);
+            return;
+        }
         // Raster (the kernel clears the bin itself), then shade the bin while it is hot.
         rasterBin(*kernels_, grid_, bin, vb, rasterScratch());
-        if (targets)
-            shadeRectKernel(*kernels_, shadeData_.frame, vb,
-                            grid_.binRect(int(bin % size_t(grid_.binsX)), int(bin / size_t(grid_.binsX))),
-                            *targets);
+        if (targets) shadeRectKernel(*kernels_, shadeData_.frame, vb, rect, *targets);
     });
     local.rasterShadeMs = msSince(t2);
     local.totalMs = msSince(t0);
