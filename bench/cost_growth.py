@@ -38,11 +38,15 @@ README_END = "<!-- cost-growth:end -->"
 def find_executable(explicit):
     if explicit:
         return explicit
-    for build in ("build-peer", "build", "build-release"):
-        exe = os.path.join(REPO, build, "bin", "peer_compare")
-        if os.access(exe, os.X_OK):
-            return exe
-    sys.exit("cost_growth.py: no peer_compare found; build it (see bench/README.md) or pass --exe")
+    # The most recently built of the usual trees: a stale build-peer/ beside a fresh build/
+    # would otherwise measure old code without a word.
+    found = [os.path.join(REPO, build, "bin", "peer_compare") for build in ("build-peer", "build", "build-release")]
+    found = [exe for exe in found if os.access(exe, os.X_OK)]
+    if not found:
+        sys.exit("cost_growth.py: no peer_compare found; build it (see bench/README.md) or pass --exe")
+    exe = max(found, key=os.path.getmtime)
+    print(f"cost_growth.py: using {os.path.relpath(exe, REPO)}", file=sys.stderr)
+    return exe
 
 
 def sanitized_build(exe):
