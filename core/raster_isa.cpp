@@ -76,8 +76,10 @@ uint64_t coverageScalar64(const SetupTriangle& t, int tx, int ty) {
 
 // Edge values over the tile in 32-bit lanes: e = e(tile origin) + a' dx + b' dy with
 // a' = 256 a, b' = 256 b. Exact when |e(origin)| + 7 (|a'| + |b'|) < 2^31 for all edges.
+// Only the row groups that `wanted` (the box's pixels) touches are evaluated: a triangle of
+// a pixel or two covers one or two of a tile's 8 rows.
 TESSERA_FORCEINLINE bool coverageSimd(const SetupTriangle& t, int tx, int ty, const GroupOffsets& o,
-                                      uint64_t& mask) {
+                                      uint64_t wanted, uint64_t& mask) {
     int32_t e0[3], sa[3], sb[3];
     const int64_t px = pixelCentreFx(tx), py = pixelCentreFx(ty);
     for (int k = 0; k < 3; ++k) {
@@ -91,6 +93,7 @@ TESSERA_FORCEINLINE bool coverageSimd(const SetupTriangle& t, int tx, int ty, co
     }
     mask = 0;
     for (int g = 0; g < kGroups; ++g) {
+        if (!((wanted >> (g * kLanes)) & ((1ull << kLanes) - 1))) continue;
         const vintx v0 = vintx(e0[0]) + vintx(sa[0]) * o.dx[g] + vintx(sb[0]) * o.dy[g];
         const vintx v1 = vintx(e0[1]) + vintx(sa[1]) * o.dx[g] + vintx(sb[1]) * o.dy[g];
         const vintx v2 = vintx(e0[2]) + vintx(sa[2]) * o.dx[g] + vintx(sb[2]) * o.dy[g];
@@ -99,6 +102,31 @@ TESSERA_FORCEINLINE bool coverageSimd(const SetupTriangle& t, int tx, int ty, co
         mask |= uint64_t(movemask(inside)) << (g * kLanes);
     }
     return true;
+}
+
+// Triangles whose part of the bin is a few pixels (most of a dense mesh's) go pixel by
+// pixel: the same exact 64-bit edge test and the same double key as the tile path
+// (depthKeyAt: tile base, then the steps, then the clamp, in the same order), so the
+// buffer is bit-identical; the tile machinery would evaluate whole 8x8 tiles for them.
+constexpr int kSmallAreaPixels = 4;
+
+TESSERA_FORCEINLINE void smallTriangle(const RasterBinJob& job, const SetupTriangle& t, const RectPx& area,
+                                       int tilesX) {
+    const RectPx& bin = job.binRect;
+    for (int y = area.y0; y < area.y1; ++y)
+        for (int x = area.x0; x < area.x1; ++x) {
+            const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
+            if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) < 0) continue;
+            const int itx = (x - bin.x0) / kTileSize, ity = (y - bin.y0) / kTileSize;
+            const int tx = bin.x0 + itx * kTileSize, ty = bin.y0 + ity * kTileSize;
+            const double key = depthKeyAt(t, tx, ty, x, y);
+            const int i = (ity * tilesX + itx) * kTilePixels + (y - ty) * kTileSize + (x - tx);
+            if (key > job.scratchDepth[i]) {
+                job.scratchDepth[i] = key;
+                job.scratchInst[i] = t.instId;
+                job.scratchPrim[i] = t.primId;
+            }
+        }
 }
 
 void rasterBin(const RasterBinJob& job) {
@@ -120,6 +148,10 @@ void rasterBin(const RasterBinJob& job) {
         const RectPx area{t.bbox.x0 > bin.x0 ? t.bbox.x0 : bin.x0, t.bbox.y0 > bin.y0 ? t.bbox.y0 : bin.y0,
                           t.bbox.x1 < bin.x1 ? t.bbox.x1 : bin.x1, t.bbox.y1 < bin.y1 ? t.bbox.y1 : bin.y1};
         if (area.empty()) continue;
+        if ((area.x1 - area.x0) * (area.y1 - area.y0) <= kSmallAreaPixels) {
+            smallTriangle(job, t, area, tilesX);
+            continue;
+        }
         const int itx0 = (area.x0 - bin.x0) / kTileSize, itx1 = (area.x1 - 1 - bin.x0) / kTileSize;
         const int ity0 = (area.y0 - bin.y0) / kTileSize, ity1 = (area.y1 - 1 - bin.y0) / kTileSize;
         const vdoublex dDx(t.depth.kx), dDy(t.depth.ky);
@@ -136,7 +168,7 @@ void rasterBin(const RasterBinJob& job) {
                 uint64_t mask = rectMask(r, tx, ty);
                 if (cls == TileClass::Partial) {
                     uint64_t cover;
-                    if (!coverageSimd(t, tx, ty, o, cover)) cover = coverageScalar64(t, tx, ty);
+                    if (!coverageSimd(t, tx, ty, o, mask, cover)) cover = coverageScalar64(t, tx, ty);
                     mask &= cover;
                 }
                 if (!mask) continue;

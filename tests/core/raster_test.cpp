@@ -4,6 +4,7 @@
 // (shared/spec/vectors/fill_rule.json, computed outside the project), analytic coverage of
 // single triangles, shared edges and fans covering every pixel exactly once, and the
 // coarse tile classification agreeing with per-pixel coverage.
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <set>
@@ -13,6 +14,7 @@
 
 #include "core/raster.h"
 #include "core/triangle_setup.h"
+#include "simd/cpu_features.h"
 #include "support/raster_support.h"
 
 namespace tessera {
@@ -188,6 +190,67 @@ TEST(Raster, BinSizeDoesNotChangeTheImage) {
         const VisibilityBuffer b = test::rasterizeAll(tris, 300, 300, size);
         EXPECT_EQ(a.primId, b.primId) << "bin size " << size;
         EXPECT_EQ(a.depthKey, b.depthKey) << "bin size " << size;
+    }
+}
+
+// Dense meshes are mostly triangles of a pixel or two, which raster takes pixel by pixel,
+// next to the 8x8 tile path for the rest. Both must give, on every ISA and bin size, what
+// a per-pixel model of the rules gives: exact edge test at the centre, the key of
+// depthKeyAt (the tile's double base, then the steps, then the clamp), strictly nearer
+// replaces, in submission order.
+TEST(Raster, SmallAndLargeTrianglesMatchAPerPixelModelOnEveryIsa) {
+    std::mt19937 rng(99);
+    const int w = 100, h = 72;
+    std::uniform_int_distribution<int32_t> cx(-300, w * 256 + 300), cy(-300, h * 256 + 300), small(-400, 400);
+    std::uniform_real_distribution<double> k(0.2, 0.8), slope(-2e-3, 2e-3);
+    std::vector<SetupTriangle> tris;
+    int smallCount = 0;
+    for (uint32_t i = 0; i < 6000; ++i) {
+        SubpixelXY v[3];
+        const bool tiny = i % 4 != 0;  // three in four of a pixel or two
+        v[0] = {cx(rng), cy(rng)};
+        for (int j = 1; j < 3; ++j)
+            v[j] = tiny ? SubpixelXY{v[0].x + small(rng), v[0].y + small(rng)} : SubpixelXY{cx(rng), cy(rng)};
+        DepthPlane keys = test::flatDepth(k(rng));
+        keys.kx = slope(rng);
+        keys.ky = slope(rng);
+        keys.keyMin = 0.25;
+        keys.keyMax = 0.75;  // the clamp matters for some pixels
+        SetupTriangle st;
+        if (!setupSnappedTriangle(v, keys, w, h, i % 7, i, st)) continue;
+        smallCount += (st.bbox.x1 - st.bbox.x0) * (st.bbox.y1 - st.bbox.y0) <= 4;
+        tris.push_back(st);
+    }
+    ASSERT_GT(smallCount, 1000);
+    // The model.
+    VisibilityBuffer want;
+    want.resize(w, h);
+    want.clear();
+    for (const SetupTriangle& t : tris)
+        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
+            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
+                const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
+                if (t.edge[0].at(px, py) < 0 || t.edge[1].at(px, py) < 0 || t.edge[2].at(px, py) < 0) continue;
+                const double key = depthKeyAt(t, x - x % kTileSize, y - y % kTileSize, x, y);
+                const size_t i = want.index(x, y);
+                if (key > want.depthKey[i]) {
+                    want.depthKey[i] = key;
+                    want.instId[i] = t.instId;
+                    want.primId[i] = t.primId;
+                }
+            }
+    size_t covered = 0;
+    for (uint32_t id : want.instId) covered += id != kNoId;
+    ASSERT_GT(covered, size_t(w * h / 2));
+    for (const Isa isa : compiledIsas()) {
+        if (!isSupported(isa)) continue;
+        for (const int bin : {8, 64, 128}) {
+            const VisibilityBuffer got = test::rasterizeAll(tris, w, h, bin, isa);
+            EXPECT_EQ(got.instId, want.instId) << isaName(isa) << " bin " << bin;
+            EXPECT_EQ(got.primId, want.primId) << isaName(isa) << " bin " << bin;
+            EXPECT_EQ(std::memcmp(got.depthKey.data(), want.depthKey.data(), want.depthKey.size() * sizeof(double)), 0)
+                << isaName(isa) << " bin " << bin;
+        }
     }
 }
 
