@@ -33,16 +33,14 @@ run_tsan() {
   echo "sanitizers.sh: the canary's race was reported, as it must be"
 
   step "ThreadSanitizer build (build/tsan)"
-  # No avx512 kernels in this build: the TSan-instrumented avx512 shading kernel reads a
-  # bogus id (TSan: SEGV, or a use-after-free read in shadeBinT) where Release and
-  # ASan+UBSan on avx512 are clean. The threaded paths (scheduler, bin ownership, chunk
-  # merge) are the same code on every ISA. Open finding: tests/tsan/README.md.
+  # Every ISA, avx512 included: the g++ 12.2 mask-spill miscompile that once made this
+  # build read a bogus id in shadeBinT is guarded in simd/avx512/vmask16.h (movemask) and
+  # explained in tests/tsan/README.md.
   # TESSERA_PARALLEL_BACKEND=std selects the renderer's plain std::thread scheduler: the
   # Debian oneTBB is not instrumented (tests/tsan/README.md). A tree without the option
   # ignores it (cmake warns) and TSan then reports TBB's hand-offs as races.
   cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTESSERA_WERROR=ON \
-    -DTESSERA_SANITIZE=thread -DTESSERA_BUILD_BENCH=OFF -DTESSERA_PARALLEL_BACKEND=std \
-    -DTESSERA_ISAS="scalar;sse41;avx2"
+    -DTESSERA_SANITIZE=thread -DTESSERA_BUILD_BENCH=OFF -DTESSERA_PARALLEL_BACKEND=std
   cmake --build build/tsan --target tessera_core_tests tessera_golden_tests
 
   step "ThreadSanitizer: core tests"

@@ -95,8 +95,10 @@ TESSERA_FORCEINLINE vfloat16 toFloat(vdouble16 a) {
     return _mm512_castpd_ps(_mm512_insertf64x4(lo, _mm256_castps_pd(_mm512_cvtpd_ps(a.hi)), 1));
 }
 TESSERA_FORCEINLINE vmask16 operator>(vdouble16 a, vdouble16 b) {
-    const __mmask8 l = _mm512_cmp_pd_mask(a.lo, b.lo, _CMP_GT_OQ);
-    const __mmask8 h = _mm512_cmp_pd_mask(a.hi, b.hi, _CMP_GT_OQ);
+    __mmask8 l = _mm512_cmp_pd_mask(a.lo, b.lo, _CMP_GT_OQ);
+    __mmask8 h = _mm512_cmp_pd_mask(a.hi, b.hi, _CMP_GT_OQ);
+    // Same g++ 12.2 guard as movemask() in vmask16.h: no compare fused with the extension.
+    __asm__("" : "+k"(l), "+k"(h));
     return __mmask16(uint32_t(l) | (uint32_t(h) << 8));
 }
 

@@ -37,12 +37,20 @@ TESSERA_FORCEINLINE vmask16& operator&=(vmask16& a, vmask16 b) { return a = a & 
 TESSERA_FORCEINLINE vmask16& operator|=(vmask16& a, vmask16 b) { return a = a | b; }
 
 // --- Reductions ---
-/// Bit i = lane i.
-TESSERA_FORCEINLINE uint32_t movemask(vmask16 m) { return m.v; }
+/// Bit i = lane i. The empty asm keeps g++ 12.2 from fusing the compare that made `m` with
+/// this zero extension (*avx512f_cmpv16si3_zero_extendsi_2): that pattern writes only the low
+/// 16 bits of the 32-bit result, and when the result is spilled (a 2-byte kmovw store, 4-byte
+/// loads) bits 16..31 come from the stack. tests/tsan/README.md has the proof and a
+/// reproducer; it showed under TSan, but any spill in any build would do the same.
+TESSERA_FORCEINLINE uint32_t movemask(vmask16 m) {
+    __mmask16 v = m.v;
+    __asm__("" : "+k"(v));
+    return v;
+}
 TESSERA_FORCEINLINE bool any(vmask16 m) { return m.v != 0; }
 TESSERA_FORCEINLINE bool none(vmask16 m) { return m.v == 0; }
 TESSERA_FORCEINLINE bool all(vmask16 m) { return m.v == 0xFFFF; }
-TESSERA_FORCEINLINE int popcount(vmask16 m) { return __builtin_popcount(m.v); }
+TESSERA_FORCEINLINE int popcount(vmask16 m) { return __builtin_popcount(movemask(m)); }
 
 // --- Debug printing ---
 TESSERA_FORCEINLINE std::ostream& operator<<(std::ostream& os, vmask16 m) {
