@@ -21,6 +21,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -160,8 +161,8 @@ struct Agreement {
     double maxColourDiff = 0.0;   // over the covered agreeing pixels, absolute
 };
 
-Agreement compareImages(const VisibilityBuffer& vb, const FrameTargets& t, const std::vector<uint32_t>& instId,
-                        const std::vector<uint32_t>& primId, const std::vector<float>& rgba) {
+Agreement compareImages(const VisibilityBuffer& vb, const FrameTargets& t, std::span<const uint32_t> instId,
+                        std::span<const uint32_t> primId, std::span<const float> rgba) {
     Agreement a;
     const size_t n = vb.instId.size();
     if (n == 0 || instId.size() != n) return a;

@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/frame_memory.h"
 #include "core/types.h"
 
 namespace tessera {
@@ -32,9 +33,9 @@ inline constexpr double kBackgroundDepthKey = -std::numeric_limits<double>::infi
 /// shade, which rebuilds everything else from the ids.
 struct VisibilityBuffer {
     int width = 0, height = 0;
-    std::vector<double> depthKey;
-    std::vector<uint32_t> instId;
-    std::vector<uint32_t> primId;
+    FrameVector<double> depthKey;
+    FrameVector<uint32_t> instId;
+    FrameVector<uint32_t> primId;
 
     void resize(int w, int h);
     void clear();  // background everywhere
@@ -46,10 +47,10 @@ struct VisibilityBuffer {
 /// What the shading pass writes: the contract's EXR channels.
 struct FrameTargets {
     int width = 0, height = 0;
-    std::vector<float> rgba;    // 4 per pixel, linear HDR, A = coverage
-    std::vector<float> z;       // view depth, +inf on background
-    std::vector<float> normal;  // 3 per pixel when requested, else empty
-    std::vector<float> albedo;  // 3 per pixel when requested, else empty
+    FrameVector<float> rgba;    // 4 per pixel, linear HDR, A = coverage
+    FrameVector<float> z;       // view depth, +inf on background
+    FrameVector<float> normal;  // 3 per pixel when requested, else empty
+    FrameVector<float> albedo;  // 3 per pixel when requested, else empty
 
     /// Sizes the targets; contents are undefined until shaded (shadeRect writes them all).
     void resize(int w, int h, bool withNormal, bool withAlbedo);

@@ -1,10 +1,10 @@
 # SPDX-License-Identifier: Apache-2.0
 # tessera_simd: header-only SIMD value types (include dir = project root); links tessera_cpu.
-# tessera_cpu:  CPU feature detection and ISA names, baseline flags only; its PUBLIC
+# tessera_cpu:  CPU feature detection, ISA names and streamed fills (stream.h), baseline flags only; its PUBLIC
 #               TESSERA_BUILD_<isa>=1 defines tell compiledIsas() and the dispatcher what exists.
 include(${CMAKE_CURRENT_LIST_DIR}/isa.cmake)
 
-add_library(tessera_cpu STATIC cpu_features.cpp isa.cpp)
+add_library(tessera_cpu STATIC cpu_features.cpp isa.cpp stream.cpp)
 target_include_directories(tessera_cpu PUBLIC ${PROJECT_SOURCE_DIR})
 foreach(isa IN LISTS TESSERA_ISAS)
   target_compile_definitions(tessera_cpu PUBLIC TESSERA_BUILD_${isa}=1)

@@ -51,9 +51,9 @@ Frame renderWith(const scene::Scene& s, Isa isa, int threads, int binSize, int w
     return f;
 }
 
-template <typename T>
-bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+template <typename V>
+bool sameBits(const V& a, const V& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
 }
 
 std::vector<scene::Scene> testScenes() {
