@@ -78,23 +78,27 @@ TESSERA_FORCEINLINE MaterialLanes broadcastMaterial(const ShadeMaterial& m) {
     return r;
 }
 
-// The contract's Blinn-Phong term of one light (blinn_phong.h, lane by lane).
-TESSERA_FORCEINLINE vec3x blinnPhong(const vec3x& n, vfloatx nLen, const vec3x& toLight, vfloatx lLen,
-                                     const vec3x& toEye, vfloatx eLen, const vec3x& radiance,
-                                     const vec3x& rDiffuse, const vec3x& rSpecular, vfloatx exponent,
-                                     vmaskx active) {
-    const vmaskx ok = active & (nLen > vfloatx(0.0f)) & (lLen > vfloatx(0.0f));
-    const vfloatx safeL = select(ok, lLen, vfloatx(1.0f)), safeN = select(ok, nLen, vfloatx(1.0f));
-    const vec3x l = toLight / safeL;
+// The contract's Blinn-Phong term of one light (blinn_phong.h, lane by lane). `n` and `e` are
+// unit vectors (n of length nLen ~ 1, invN = 1 / nLen), `l` the unit direction to the light.
+// Quotients are reciprocals times products: one divide where the formula has several, the
+// kernel's largest cost on AVX-512 (divides do not pipeline); within the contract's colour
+// tolerance of the double reference, and the same bits on every thread and in every
+// renderer that shades through this kernel. Where every lane has h = 1 (roughness 1, the
+// glTF default) the power is the cosine itself and pow is not evaluated: per lane the
+// select below picks the same value either way.
+TESSERA_FORCEINLINE vec3x blinnPhong(const vec3x& n, vfloatx invN, const vec3x& l, const vec3x& e,
+                                     const vec3x& radiance, const vec3x& rDiffuse, const vec3x& rSpecular,
+                                     vfloatx exponent, vmaskx ok, vmaskx eyeOk) {
     const vfloatx nDotL = dot(n, l);
-    const vfloatx diffuse = maxZero(nDotL / safeN);
-    const vec3x e = toEye / select(eLen > vfloatx(0.0f), eLen, vfloatx(1.0f));
+    const vfloatx diffuse = maxZero(nDotL * invN);
     const vec3x b = (l + e) * vfloatx(0.5f);
     const vfloatx bLen = sqrt(dot(b, b));
-    const vmaskx specOk = ok & (nDotL > vfloatx(0.0f)) & (eLen > vfloatx(0.0f)) & (bLen > vfloatx(0.0f));
-    const vfloatx cosHalf = maxZero(dot(n, b) / (safeN * select(specOk, bLen, vfloatx(1.0f))));
+    const vmaskx specOk = ok & eyeOk & (nDotL > vfloatx(0.0f)) & (bLen > vfloatx(0.0f));
+    const vfloatx cosHalf = maxZero(dot(n, b) * invN / select(specOk, bLen, vfloatx(1.0f)));
+    const vmaskx linear = exponent == vfloatx(1.0f);
     // simd/math.h: the same bits on every ISA, within 2e-7 (1 + |e log2 x|) of the exact power.
-    const vfloatx spec = select(specOk, simd::pow(cosHalf, exponent), vfloatx(0.0f));
+    const vfloatx power = all(linear | ~specOk) ? cosHalf : select(linear, cosHalf, simd::pow(cosHalf, exponent));
+    const vfloatx spec = select(specOk, power, vfloatx(0.0f));
     const vfloatx d = select(ok, diffuse, vfloatx(0.0f));
     return {radiance.x * (rDiffuse.x * d + rSpecular.x * spec), radiance.y * (rDiffuse.y * d + rSpecular.y * spec),
             radiance.z * (rDiffuse.z * d + rSpecular.z * spec)};
@@ -210,15 +214,19 @@ TESSERA_FORCEINLINE void shadeLanes(const ShadeFrame& f, const TriangleLanes& t,
     const vfloatx det = m00 * m11 - m01 * m10;
     const vmaskx solvable = det != vfloatx(0.0f);
     const vfloatx safeDet = select(solvable, det, vfloatx(1.0f));
-    vfloatx b1 = select(solvable, (m01 * d0 - a0 * m11) / safeDet, vfloatx(1.0f / 3.0f));
-    vfloatx b2 = select(solvable, (a0 * m10 - m00 * d0) / safeDet, vfloatx(1.0f / 3.0f));
+    const vfloatx invDet = vfloatx(1.0f) / safeDet;
+    vfloatx b1 = select(solvable, (m01 * d0 - a0 * m11) * invDet, vfloatx(1.0f / 3.0f));
+    vfloatx b2 = select(solvable, (a0 * m10 - m00 * d0) * invDet, vfloatx(1.0f / 3.0f));
     // Clamp to the triangle: on-edge centres may sit a rounding error outside.
     b1 = maxZero(b1);
     b2 = maxZero(b2);
     const vfloatx sum = b1 + b2;
     const vmaskx over = sum > vfloatx(1.0f);
-    b1 = select(over, b1 / sum, b1);
-    b2 = select(over, b2 / sum, b2);
+    if (any(over)) {  // rare: only centres on or just outside an edge
+        const vfloatx invSum = vfloatx(1.0f) / sum;
+        b1 = select(over, b1 * invSum, b1);
+        b2 = select(over, b2 * invSum, b2);
+    }
     const vfloatx b0 = vfloatx(1.0f) - b1 - b2;
 
     const vec3x& p0 = t.eye[0];
@@ -241,13 +249,15 @@ TESSERA_FORCEINLINE void shadeLanes(const ShadeFrame& f, const TriangleLanes& t,
     face = select3(mirrored, vec3x{-face.x, -face.y, -face.z}, face);
     face = select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
     vec3x nrm = select3(useInterp, nInterp, face);
-    nrm = nrm / sqrt(dot(nrm, nrm));
+    nrm = nrm * (vfloatx(1.0f) / sqrt(dot(nrm, nrm)));
     if constexpr (kDoubleSided) {
         const vmaskx back = t.facing == vintx(1);  // Facing::Back
         const vmaskx flip = back & ((t.flags & vintx(kDrawDoubleSided)) != vintx(0));
         nrm = select3(flip, vec3x{-nrm.x, -nrm.y, -nrm.z}, nrm);
     }
     const vfloatx nLen = sqrt(dot(nrm, nrm));
+    const vmaskx nOk = covered & (nLen > vfloatx(0.0f));
+    const vfloatx invN = vfloatx(1.0f) / select(nOk, nLen, vfloatx(1.0f));
 
     // Material terms, with COLOR_0 applied per pixel.
     const MaterialLanes& m = t.material;
@@ -264,14 +274,16 @@ TESSERA_FORCEINLINE void shadeLanes(const ShadeFrame& f, const TriangleLanes& t,
 
     const vec3x toEye = f.perspective ? vec3x{-p.x, -p.y, -p.z} : vec3x{-forward.x, -forward.y, -forward.z};
     const vfloatx eLen = sqrt(dot(toEye, toEye));
+    const vmaskx eOk = eLen > vfloatx(0.0f);
+    const vec3x e = toEye * (vfloatx(1.0f) / select(eOk, eLen, vfloatx(1.0f)));
     vec3x rgb = rAmbient * vfloatx(0.05f) + m.emitted;
     for (uint32_t li = 0; li < f.lightCount; ++li) {
         const ShadeLight& L = f.lights[li];
         const vec3x dir = broadcast3(L.direction);
         vec3x radiance = broadcast3(L.radiance);
         if (L.type == 0) {  // directional
-            rgb = rgb + blinnPhong(nrm, nLen, vec3x{-dir.x, -dir.y, -dir.z}, vfloatx(1.0f), toEye, eLen,
-                                   radiance, rDiffuse, rSpecular, m.exponent, covered);
+            rgb = rgb + blinnPhong(nrm, invN, vec3x{-dir.x, -dir.y, -dir.z}, e, radiance, rDiffuse, rSpecular,
+                                   m.exponent, nOk, eOk);
             continue;
         }
         const vec3x toLight = broadcast3(L.positionRel) - p;
@@ -295,8 +307,9 @@ TESSERA_FORCEINLINE void shadeLanes(const ShadeFrame& f, const TriangleLanes& t,
         radiance = radiance * scale;
         radiance = {min(radiance.x, vfloatx(3.40282347e38f)), min(radiance.y, vfloatx(3.40282347e38f)),
                     min(radiance.z, vfloatx(3.40282347e38f))};
-        rgb = rgb + blinnPhong(nrm, nLen, toLight, d, toEye, eLen, radiance, rDiffuse, rSpecular, m.exponent,
-                               lit & (scale != vfloatx(0.0f)));
+        const vmaskx ok = nOk & lit & (scale != vfloatx(0.0f));
+        const vec3x l = toLight * (vfloatx(1.0f) / select(ok, d, vfloatx(1.0f)));
+        rgb = rgb + blinnPhong(nrm, invN, l, e, radiance, rDiffuse, rSpecular, m.exponent, ok, eOk);
     }
     storeu(out[0], select(covered, finiteOrClamped(rgb.x), vfloatx(0.0f)));
     storeu(out[1], select(covered, finiteOrClamped(rgb.y), vfloatx(0.0f)));
