@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -189,6 +190,24 @@ inline std::unique_ptr<tbb::global_control> applyOptions(const Options& o, int b
                                  : "all (" + std::to_string(tbb::info::default_concurrency()) + ")");
     benchmark::AddCustomContext("bin_size", std::to_string(binSize));
     return cap;
+}
+
+/// What every micro bench's main() starts with: Google Benchmark's flags, then ours, then
+/// the thread cap and the run context (plus a "frame" line when `frame` is given). Empty
+/// when argv holds an unknown flag (Google Benchmark has said which); the cap lives as long
+/// as the returned value.
+struct Run {
+    Options options;
+    std::unique_ptr<tbb::global_control> cap;
+};
+inline std::optional<Run> initialize(int& argc, char** argv, int binSize, const std::string& frame = {}) {
+    benchmark::Initialize(&argc, argv);
+    Run run;
+    run.options = parseOptions(argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return std::nullopt;
+    run.cap = applyOptions(run.options, binSize);
+    if (!frame.empty()) benchmark::AddCustomContext("frame", frame);
+    return run;
 }
 
 /// One thread: CPU time, which a loaded machine disturbs least. Several: the pool's

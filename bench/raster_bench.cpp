@@ -73,11 +73,10 @@ void benchRaster(benchmark::State& state, const tessera::KernelTable& kernels, c
 }  // namespace
 
 int main(int argc, char** argv) {
-    benchmark::Initialize(&argc, argv);
-    const tb::Options options = tb::parseOptions(argc, argv);
-    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     const int binSize = tessera::kDefaultBinSize;
-    const auto cap = tb::applyOptions(options, binSize);
+    const auto run = tb::initialize(argc, argv, binSize);
+    if (!run) return 1;
+    const tb::Options& options = run->options;
 
     // Inputs live until the run ends; the grid's lists point into their triangles.
     std::vector<std::pair<const tb::TriangleClass*, BinInput>> inputs;

@@ -85,11 +85,10 @@ void benchFrontEnd(benchmark::State& state, long triangles) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    benchmark::Initialize(&argc, argv);
-    const tb::Options options = tb::parseOptions(argc, argv);
-    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-    const auto cap = tb::applyOptions(options, tessera::kDefaultBinSize);
-    benchmark::AddCustomContext("frame", std::to_string(kWidth) + "x" + std::to_string(kHeight));
+    const auto run = tb::initialize(argc, argv, tessera::kDefaultBinSize,
+                                    std::to_string(kWidth) + "x" + std::to_string(kHeight));
+    if (!run) return 1;
+    const tb::Options& options = run->options;
 
     for (const tb::TriangleClass* cls : {&tb::kTiny, &tb::kSmall, &tb::kMedium, &tb::kLarge}) {
         auto* b = benchmark::RegisterBenchmark((std::string("Setup/") + cls->name).c_str(),

@@ -76,11 +76,10 @@ void benchShade(benchmark::State& state, const tessera::KernelTable& kernels, co
 }  // namespace
 
 int main(int argc, char** argv) {
-    benchmark::Initialize(&argc, argv);
-    const tb::Options options = tb::parseOptions(argc, argv);
-    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-    const auto cap = tb::applyOptions(options, tessera::kDefaultBinSize);
-    benchmark::AddCustomContext("frame", std::to_string(kWidth) + "x" + std::to_string(kHeight));
+    const auto run = tb::initialize(argc, argv, tessera::kDefaultBinSize,
+                                    std::to_string(kWidth) + "x" + std::to_string(kHeight));
+    if (!run) return 1;
+    const tb::Options& options = run->options;
 
     for (tessera::Isa isa : tb::runnableIsas()) {
         const tessera::KernelTable& kernels = tessera::selectKernels(isa);
