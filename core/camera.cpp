@@ -24,25 +24,6 @@ static glm::dvec3 round9(glm::dvec3 v) {
     return {roundTo9Digits(v.x), roundTo9Digits(v.y), roundTo9Digits(v.z)};
 }
 
-Bounds sceneBounds(const scene::Scene& scene) {
-    Bounds b;
-    for (const scene::Draw& draw : scene.draws) {
-        const scene::Primitive& prim = scene.primitives[draw.primitive];
-        if (prim.indices.empty()) continue;
-        for (const glm::vec3& p : prim.positions) {
-            const glm::vec3 w = glm::vec3(draw.world * glm::dvec4(glm::dvec3(p), 1.0));
-            if (b.empty) {
-                b.min = b.max = w;
-                b.empty = false;
-            } else {
-                b.min = glm::min(b.min, w);
-                b.max = glm::max(b.max, w);
-            }
-        }
-    }
-    return b;
-}
-
 // Automatic framing: the contract's formula, eye/target/znear rounded to 9 digits.
 static void frameBounds(const scene::Scene& scene, CameraSetup& cam) {
     Bounds b = sceneBounds(scene);

@@ -12,6 +12,7 @@
 
 #include <glm/glm.hpp>
 
+#include "scene/bounds.h"
 #include "scene/scene.h"
 
 namespace tessera {
@@ -43,13 +44,9 @@ struct CameraSetup {
     double aspect() const { return double(width) / double(height); }
 };
 
-/// World-space box of every vertex of every drawn triangle primitive: float32 of the
-/// double-precision world matrix times the position (conventions.md "Camera").
-struct Bounds {
-    glm::vec3 min{0.0f}, max{0.0f};
-    bool empty = true;
-};
-Bounds sceneBounds(const scene::Scene& scene);
+/// The box automatic framing uses (scene/bounds.h).
+using scene::Bounds;
+using scene::sceneBounds;
 
 /// Applies the contract: --camera N, else the first camera node, else automatic framing,
 /// then the flags on top. Throws std::invalid_argument for a bad --camera index or a

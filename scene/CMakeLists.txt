@@ -2,7 +2,7 @@
 # tessera_scene: the plain scene model, material mapping and procedural scenes (GLM only).
 # tessera_gltf:  glTF/GLB in (the only library that includes tinygltf).
 # tessera_image: EXR/PNG/PPM out and EXR in (the only library that includes OpenEXR).
-add_library(tessera_scene STATIC material.cpp procedural.cpp extreme_scenes.cpp)
+add_library(tessera_scene STATIC bounds.cpp material.cpp procedural.cpp extreme_scenes.cpp)
 target_include_directories(tessera_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tessera_scene PUBLIC glm::glm)
 

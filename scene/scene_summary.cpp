@@ -9,6 +9,8 @@
 #include <initializer_list>
 #include <numbers>
 
+#include "scene/bounds.h"
+
 namespace tessera::scene {
 namespace {
 
@@ -63,19 +65,10 @@ std::string describeScene(const Scene& scene) {
     auto line = [&](const std::string& text) { out += text + "\n"; };
 
     uint64_t vertices = 0;
-    bool any = false;
-    glm::vec3 lo(0.0f), hi(0.0f);
-    for (const Draw& draw : scene.draws) {
-        const Primitive& prim = scene.primitives[draw.primitive];
-        vertices += prim.positions.size();
-        if (prim.indices.empty()) continue;  // draws nothing: not part of the box
-        for (const glm::vec3& p : prim.positions) {
-            const glm::vec3 w = glm::vec3(draw.world * glm::dvec4(glm::dvec3(p), 1.0));
-            lo = any ? glm::min(lo, w) : w;
-            hi = any ? glm::max(hi, w) : w;
-            any = true;
-        }
-    }
+    for (const Draw& draw : scene.draws) vertices += scene.primitives[draw.primitive].positions.size();
+    const Bounds bounds = sceneBounds(scene);  // the box automatic framing uses
+    const bool any = !bounds.empty;
+    const glm::vec3 lo = bounds.min, hi = bounds.max;
 
     line("file: " + scene.sourcePath);
     line("draws: " + std::to_string(scene.draws.size()) +
