@@ -15,6 +15,7 @@
 #include "core/shade_data.h"
 #include "simd/math.h"
 #include "simd/simd.h"
+#include "simd/stream.h"
 
 namespace tessera::TESSERA_ISA_NS {
 namespace {
@@ -364,11 +365,24 @@ void shadeBinT(const ShadeBinJob& job) {
             const vmaskx covered = inst != vintx(-1);
             const uint32_t coveredBits = movemask(covered);
 
+            // A full group's RGBA and Z are written once and not read again this frame:
+            // streamed where both are vector-aligned (every group of a frame whose width is
+            // a multiple of kLanes, the FrameVector arrays being 64-byte aligned), which
+            // saves the read for ownership of each line (simd/stream.h has the numbers).
+            const bool nonTemporal =
+                full && ((reinterpret_cast<uintptr_t>(zOut + row) | reinterpret_cast<uintptr_t>(rgbaOut + row * 4)) &
+                         (sizeof(float) * kLanes - 1)) == 0;
+
             // Background only (the common case around a model): zeros and Z = +inf,
             // stored straight, nothing shaded.
             if (coveredBits == 0 && full) {
-                for (int c = 0; c < 4; ++c) storeu(rgbaOut + row * 4 + size_t(c * kLanes), zeroF);
-                storeu(zOut + row, inf);
+                if (nonTemporal) {
+                    for (int c = 0; c < 4; ++c) stream(rgbaOut + row * 4 + size_t(c * kLanes), zeroF);
+                    stream(zOut + row, inf);
+                } else {
+                    for (int c = 0; c < 4; ++c) storeu(rgbaOut + row * 4 + size_t(c * kLanes), zeroF);
+                    storeu(zOut + row, inf);
+                }
                 for (int c = 0; c < 3; ++c) {
                     if (normalOut) storeu(normalOut + row * 3 + size_t(c * kLanes), zeroF);
                     if (albedoOut) storeu(albedoOut + row * 3 + size_t(c * kLanes), zeroF);
@@ -428,10 +442,13 @@ void shadeBinT(const ShadeBinJob& job) {
             // per pixel without branches in the loops (the null targets decided once).
             if (full) {
                 storeInterleaved4(rgbaOut + row * 4, vfloatx::load(out[0]), vfloatx::load(out[1]),
-                                  vfloatx::load(out[2]), vfloatx::load(out[3]));
+                                  vfloatx::load(out[2]), vfloatx::load(out[3]), nonTemporal);
                 const vdoublex key = vdoublex::loadu(job.depthKey + row);
                 const vfloatx z = f.perspective ? toFloat(vdoublex(1.0) / key) : toFloat(key * vdoublex(-1.0));
-                storeu(zOut + row, select(covered, z, inf));
+                if (nonTemporal)
+                    stream(zOut + row, select(covered, z, inf));
+                else
+                    storeu(zOut + row, select(covered, z, inf));
                 if (normalOut) storeInterleaved3(normalOut + row * 3, out[4], out[5], out[6]);
                 if (albedoOut) storeInterleaved3(albedoOut + row * 3, out[7], out[8], out[9]);
                 continue;
@@ -453,9 +470,8 @@ void shadeBinT(const ShadeBinJob& job) {
     }
 }
 
-}  // namespace
-
-void shadeBin(const ShadeBinJob& job) {
+// The specialisation this frame's streams call for.
+void shadeBinSpecialised(const ShadeBinJob& job) {
     const ShadeFrame& f = *job.frame;
     const int key = (f.anyColors ? 1 : 0) | (f.anyNormals ? 2 : 0) | (f.anyScalarPath ? 4 : 0) |
                     (f.anyDoubleSided ? 8 : 0);
@@ -477,6 +493,13 @@ void shadeBin(const ShadeBinJob& job) {
         case 14: return shadeBinT<false, true, true, true>(job);
         default: return shadeBinT<true, true, true, true>(job);
     }
+}
+
+}  // namespace
+
+void shadeBin(const ShadeBinJob& job) {
+    shadeBinSpecialised(job);
+    simd::streamFence();  // the streamed RGBA and Z, ordered before the bin is handed back
 }
 
 }  // namespace tessera::TESSERA_ISA_NS

@@ -49,18 +49,22 @@ struct vfloat8 {
 /// `p` 32-byte aligned.
 TESSERA_FORCEINLINE void store(float* p, vfloat8 a) { _mm256_store_ps(p, a.v); }
 TESSERA_FORCEINLINE void storeu(float* p, vfloat8 a) { _mm256_storeu_ps(p, a.v); }
+/// Non-temporal store (no read for ownership, not kept in cache), `p` 32-byte aligned; weakly
+/// ordered: the writer fences (simd::streamFence) before another thread may read.
+TESSERA_FORCEINLINE void stream(float* p, vfloat8 a) { _mm256_stream_ps(p, a.v); }
 /// p[4i + 0..3] = a[i], b[i], c[i], d[i] for every lane i: four planes stored as RGBA pixels
 /// (4 * kLanes floats from p, no alignment needed). A transpose in registers on SIMD ISAs.
-TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat8 a, vfloat8 b, vfloat8 c, vfloat8 d) {
+/// `nonTemporal`: streamed, p aligned to a vector, as stream() requires.
+TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat8 a, vfloat8 b, vfloat8 c, vfloat8 d,
+                                           bool nonTemporal = false) {
     // Per 128-bit half: a 4x4 transpose (pixels 0-3 low, 4-7 high), then the halves reordered.
     const __m256 t0 = _mm256_unpacklo_ps(a.v, b.v), t1 = _mm256_unpackhi_ps(a.v, b.v);
     const __m256 t2 = _mm256_unpacklo_ps(c.v, d.v), t3 = _mm256_unpackhi_ps(c.v, d.v);
     const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
     const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
-    _mm256_storeu_ps(p, _mm256_permute2f128_ps(u0, u1, 0x20));
-    _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(u2, u3, 0x20));
-    _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(u0, u1, 0x31));
-    _mm256_storeu_ps(p + 24, _mm256_permute2f128_ps(u2, u3, 0x31));
+    const __m256 r[4] = {_mm256_permute2f128_ps(u0, u1, 0x20), _mm256_permute2f128_ps(u2, u3, 0x20),
+                         _mm256_permute2f128_ps(u0, u1, 0x31), _mm256_permute2f128_ps(u2, u3, 0x31)};
+    for (int i = 0; i < 4; ++i) nonTemporal ? _mm256_stream_ps(p + 8 * i, r[i]) : _mm256_storeu_ps(p + 8 * i, r[i]);
 }
 /// Writes only the lanes set in `m`; the others are neither written nor fault (vmaskmovps).
 TESSERA_FORCEINLINE void store(vmask8 m, float* p, vfloat8 a) {

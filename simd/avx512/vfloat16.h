@@ -49,9 +49,14 @@ struct vfloat16 {
 /// `p` 64-byte aligned.
 TESSERA_FORCEINLINE void store(float* p, vfloat16 a) { _mm512_store_ps(p, a.v); }
 TESSERA_FORCEINLINE void storeu(float* p, vfloat16 a) { _mm512_storeu_ps(p, a.v); }
+/// Non-temporal store (no read for ownership, not kept in cache), `p` 64-byte aligned; weakly
+/// ordered: the writer fences (simd::streamFence) before another thread may read.
+TESSERA_FORCEINLINE void stream(float* p, vfloat16 a) { _mm512_stream_ps(p, a.v); }
 /// p[4i + 0..3] = a[i], b[i], c[i], d[i] for every lane i: four planes stored as RGBA pixels
 /// (4 * kLanes floats from p, no alignment needed). A transpose in registers on SIMD ISAs.
-TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat16 a, vfloat16 b, vfloat16 c, vfloat16 d) {
+/// `nonTemporal`: streamed, p aligned to a vector, as stream() requires.
+TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat16 a, vfloat16 b, vfloat16 c, vfloat16 d,
+                                           bool nonTemporal = false) {
     // Per 128-bit quarter q: a 4x4 transpose, u_j.q = pixel 4q + j; then the quarters reordered.
     const __m512 t0 = _mm512_unpacklo_ps(a.v, b.v), t1 = _mm512_unpackhi_ps(a.v, b.v);
     const __m512 t2 = _mm512_unpacklo_ps(c.v, d.v), t3 = _mm512_unpackhi_ps(c.v, d.v);
@@ -59,10 +64,9 @@ TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat16 a, vfloat16 b, vfl
     const __m512 u2 = _mm512_shuffle_ps(t1, t3, 0x44), u3 = _mm512_shuffle_ps(t1, t3, 0xEE);
     const __m512 v0 = _mm512_shuffle_f32x4(u0, u1, 0x44), v1 = _mm512_shuffle_f32x4(u2, u3, 0x44);  // q 0, 1
     const __m512 v2 = _mm512_shuffle_f32x4(u0, u1, 0xEE), v3 = _mm512_shuffle_f32x4(u2, u3, 0xEE);  // q 2, 3
-    _mm512_storeu_ps(p, _mm512_shuffle_f32x4(v0, v1, 0x88));
-    _mm512_storeu_ps(p + 16, _mm512_shuffle_f32x4(v0, v1, 0xDD));
-    _mm512_storeu_ps(p + 32, _mm512_shuffle_f32x4(v2, v3, 0x88));
-    _mm512_storeu_ps(p + 48, _mm512_shuffle_f32x4(v2, v3, 0xDD));
+    const __m512 r[4] = {_mm512_shuffle_f32x4(v0, v1, 0x88), _mm512_shuffle_f32x4(v0, v1, 0xDD),
+                         _mm512_shuffle_f32x4(v2, v3, 0x88), _mm512_shuffle_f32x4(v2, v3, 0xDD)};
+    for (int i = 0; i < 4; ++i) nonTemporal ? _mm512_stream_ps(p + 16 * i, r[i]) : _mm512_storeu_ps(p + 16 * i, r[i]);
 }
 /// Writes only the lanes set in `m`; the others are neither written nor fault.
 TESSERA_FORCEINLINE void store(vmask16 m, float* p, vfloat16 a) {

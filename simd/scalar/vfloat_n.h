@@ -58,9 +58,13 @@ struct vfloat_n {
     friend TESSERA_FORCEINLINE void storeu(float* p, vfloat_n a) {
         for (int i = 0; i < N; ++i) p[i] = a.v[i];
     }
+    /// A non-temporal store on the SIMD ISAs; here an ordinary one (the same values).
+    friend TESSERA_FORCEINLINE void stream(float* p, vfloat_n a) { storeu(p, a); }
     /// p[4i + 0..3] = a[i], b[i], c[i], d[i] for every lane i: four planes stored as RGBA pixels
     /// (4 * kLanes floats from p, no alignment needed). A transpose in registers on SIMD ISAs.
-    friend TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat_n a, vfloat_n b, vfloat_n c, vfloat_n d) {
+    /// `nonTemporal` streams on the SIMD ISAs; the scalar reference stores normally.
+    friend TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat_n a, vfloat_n b, vfloat_n c, vfloat_n d,
+                                                      bool /*nonTemporal*/ = false) {
         for (int i = 0; i < N; ++i) {
             p[4 * i] = a.v[i];
             p[4 * i + 1] = b.v[i];

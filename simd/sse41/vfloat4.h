@@ -48,15 +48,18 @@ struct vfloat4 {
 /// `p` 16-byte aligned.
 TESSERA_FORCEINLINE void store(float* p, vfloat4 a) { _mm_store_ps(p, a.v); }
 TESSERA_FORCEINLINE void storeu(float* p, vfloat4 a) { _mm_storeu_ps(p, a.v); }
+/// Non-temporal store (no read for ownership, not kept in cache), `p` 16-byte aligned; weakly
+/// ordered: the writer fences (simd::streamFence) before another thread may read.
+TESSERA_FORCEINLINE void stream(float* p, vfloat4 a) { _mm_stream_ps(p, a.v); }
 /// p[4i + 0..3] = a[i], b[i], c[i], d[i] for every lane i: four planes stored as RGBA pixels
 /// (4 * kLanes floats from p, no alignment needed). A transpose in registers on SIMD ISAs.
-TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat4 a, vfloat4 b, vfloat4 c, vfloat4 d) {
+/// `nonTemporal`: streamed, p aligned to a vector, as stream() requires.
+TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat4 a, vfloat4 b, vfloat4 c, vfloat4 d,
+                                           bool nonTemporal = false) {
     __m128 r0 = a.v, r1 = b.v, r2 = c.v, r3 = d.v;
     _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
-    _mm_storeu_ps(p, r0);
-    _mm_storeu_ps(p + 4, r1);
-    _mm_storeu_ps(p + 8, r2);
-    _mm_storeu_ps(p + 12, r3);
+    const __m128 r[4] = {r0, r1, r2, r3};
+    for (int i = 0; i < 4; ++i) nonTemporal ? _mm_stream_ps(p + 4 * i, r[i]) : _mm_storeu_ps(p + 4 * i, r[i]);
 }
 /// Writes only the lanes set in `m`; the others are neither read nor written (emulated).
 TESSERA_FORCEINLINE void store(vmask4 m, float* p, vfloat4 a) {
