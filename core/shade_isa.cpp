@@ -333,6 +333,14 @@ TESSERA_FORCEINLINE void storeInterleaved3(float* p, const float* a, const float
     }
 }
 
+// A vector of a frame target: streamed (p vector-aligned) or stored normally.
+TESSERA_FORCEINLINE void storeTarget(float* p, vfloatx v, bool nonTemporal) {
+    if (nonTemporal)
+        stream(p, v);
+    else
+        storeu(p, v);
+}
+
 // One kernel body, compiled for every combination of the streams a frame needs: a frame
 // without vertex colours never gathers them, without normals never gathers normals, etc.
 template <bool kColors, bool kNormals, bool kScalarPath, bool kDoubleSided>
@@ -376,13 +384,8 @@ void shadeBinT(const ShadeBinJob& job) {
             // Background only (the common case around a model): zeros and Z = +inf,
             // stored straight, nothing shaded.
             if (coveredBits == 0 && full) {
-                if (nonTemporal) {
-                    for (int c = 0; c < 4; ++c) stream(rgbaOut + row * 4 + size_t(c * kLanes), zeroF);
-                    stream(zOut + row, inf);
-                } else {
-                    for (int c = 0; c < 4; ++c) storeu(rgbaOut + row * 4 + size_t(c * kLanes), zeroF);
-                    storeu(zOut + row, inf);
-                }
+                for (int c = 0; c < 4; ++c) storeTarget(rgbaOut + row * 4 + size_t(c * kLanes), zeroF, nonTemporal);
+                storeTarget(zOut + row, inf, nonTemporal);
                 for (int c = 0; c < 3; ++c) {
                     if (normalOut) storeu(normalOut + row * 3 + size_t(c * kLanes), zeroF);
                     if (albedoOut) storeu(albedoOut + row * 3 + size_t(c * kLanes), zeroF);
@@ -445,10 +448,7 @@ void shadeBinT(const ShadeBinJob& job) {
                                   vfloatx::load(out[2]), vfloatx::load(out[3]), nonTemporal);
                 const vdoublex key = vdoublex::loadu(job.depthKey + row);
                 const vfloatx z = f.perspective ? toFloat(vdoublex(1.0) / key) : toFloat(key * vdoublex(-1.0));
-                if (nonTemporal)
-                    stream(zOut + row, select(covered, z, inf));
-                else
-                    storeu(zOut + row, select(covered, z, inf));
+                storeTarget(zOut + row, select(covered, z, inf), nonTemporal);
                 if (normalOut) storeInterleaved3(normalOut + row * 3, out[4], out[5], out[6]);
                 if (albedoOut) storeInterleaved3(albedoOut + row * 3, out[7], out[8], out[9]);
                 continue;
