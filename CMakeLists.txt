@@ -28,6 +28,12 @@ if(TESSERA_WERROR)
 endif()
 if(TESSERA_SANITIZE)
   add_compile_options(-fsanitize=${TESSERA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # Sanitizer reports need the line tables, not a debugger's variable locations: without
+  # var-tracking (GCC) the ASan scalar shading TU compiles in 2 min instead of 5 (its
+  # dataflow was half the time), which CI's 2 cores feel directly.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-fno-var-tracking)
+  endif()
   add_link_options(-fsanitize=${TESSERA_SANITIZE})
 endif()
 

@@ -24,6 +24,18 @@ constexpr int kDrawFields = sizeof(ShadeDraw) / sizeof(uint32_t);
 constexpr int kMaterialFields = sizeof(ShadeMaterial) / sizeof(float);
 static_assert(sizeof(ShadeDraw) == kDrawFields * 4 && sizeof(ShadeMaterial) == kMaterialFields * 4);
 
+// The scalar variant (the reference, its vectors arrays of 8 floats) keeps its two largest
+// bodies, blinnPhong and shadeLanes, out of line: inlined, GCC's alias walking and (with -g)
+// variable tracking over the one huge function took its TU 290 s to compile, and far longer
+// under the sanitizers; out of line, 36 s. The SIMD variants inline them: out of line, the
+// TriangleLanes and vec3x arguments go through memory, 21% more instructions in the avx2
+// shading of the 1M-triangle sphere (callgrind, shade_bench), for 10 s of compile time saved.
+#if TESSERA_ISA_IS_SCALAR
+#define TESSERA_SHADE_OUTLINED TESSERA_NOINLINE
+#else
+#define TESSERA_SHADE_OUTLINED TESSERA_FORCEINLINE
+#endif
+
 struct vec3x {
     vfloatx x, y, z;
 };
@@ -87,7 +99,7 @@ TESSERA_FORCEINLINE MaterialLanes broadcastMaterial(const ShadeMaterial& m) {
 // renderer that shades through this kernel. Where every lane has h = 1 (roughness 1, the
 // glTF default) the power is the cosine itself and pow is not evaluated: per lane the
 // select below picks the same value either way.
-TESSERA_FORCEINLINE vec3x blinnPhong(const vec3x& n, vfloatx invN, const vec3x& l, const vec3x& e,
+TESSERA_SHADE_OUTLINED vec3x blinnPhong(const vec3x& n, vfloatx invN, const vec3x& l, const vec3x& e,
                                      const vec3x& radiance, const vec3x& rDiffuse, const vec3x& rSpecular,
                                      vfloatx exponent, vmaskx ok, vmaskx eyeOk) {
     const vfloatx nDotL = dot(n, l);
@@ -123,14 +135,15 @@ struct TriangleLanes {
     vec3x normal[3];   // kNormals only; vertex 0's where the draw has none (unused then)
     vec3x color[3];    // kColors only; likewise
     vintx flags;       // ShadeDrawFlags
-    vintx facing;      // kDoubleSided only: a Facing
+    vintx facing;      // a Facing; 0 (unread) when the frame has no double-sided draw
     MaterialLanes material;
 };
 
 // Every lane's triangle is (inst, prim): one draw record, three indices and the vertex
 // streams read once as scalars. The per-lane gathers below read the same elements.
-template <bool kColors, bool kNormals, bool kDoubleSided>
-TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, int32_t prim, TriangleLanes& t) {
+template <bool kColors, bool kNormals>
+TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, int32_t prim, bool doubleSided,
+                                           TriangleLanes& t) {
     const ShadeDraw& d = f.draws[f.drawOfInstance[inst]];
     const uint32_t* tri = f.indices + d.indexBase + uint32_t(prim) * 3u;
     const uint32_t v[3] = {d.vertexBase + tri[0], d.vertexBase + tri[1], d.vertexBase + tri[2]};
@@ -149,16 +162,16 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
         }
     }
     t.flags = vintx(int32_t(d.flags));
-    if constexpr (kDoubleSided) t.facing = vintx(f.facing[d.triangleBase + uint32_t(prim)]);
+    t.facing = doubleSided ? vintx(f.facing[d.triangleBase + uint32_t(prim)]) : vintx(0);
     t.material = broadcastMaterial(f.materials[d.material]);
 }
 
 // Lane i's triangle is (inst[i], prim[i]); every index in range (uncovered lanes carry a
 // covered lane's instance and primitive 0). `oneDraw`: every lane has instance
 // `firstInst`, so its draw's words and material are read once, not 20 gathers.
-template <bool kColors, bool kNormals, bool kDoubleSided>
+template <bool kColors, bool kNormals>
 TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx prim, bool oneDraw,
-                                         int32_t firstInst, TriangleLanes& t) {
+                                         int32_t firstInst, bool doubleSided, TriangleLanes& t) {
     vintx vertexBase, indexBase, triBase;
     if (oneDraw) {
         const ShadeDraw& d = f.draws[f.drawOfInstance[firstInst]];
@@ -190,14 +203,14 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         if constexpr (kNormals) t.normal[k] = gather3(f.normalX, f.normalY, f.normalZ, select(hasNormals, v, vintx(0)));
         if constexpr (kColors) t.color[k] = gather3(f.colorR, f.colorG, f.colorB, select(hasColors, v, vintx(0)));
     }
-    if constexpr (kDoubleSided) t.facing = gather(f.facing, triBase + prim);
+    t.facing = doubleSided ? gather(f.facing, triBase + prim) : vintx(0);
 }
 
 // Colour, shading normal and albedo of the pixels (x0 + lane, y) on their lanes' triangles,
 // into out[0..2], out[4..6], out[7..9] (out[3], alpha, too); lanes off `covered` get zeros.
-template <bool kColors, bool kNormals, bool kDoubleSided>
-TESSERA_FORCEINLINE void shadeLanes(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vmaskx covered,
-                                    float (*out)[kLanes]) {
+template <bool kColors, bool kNormals>
+TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vmaskx covered,
+                                    bool doubleSided, float (*out)[kLanes]) {
     const vec3x forward = broadcast3(f.forward);
     const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
     // Perspective-correct barycentrics at the pixel centre from the clip-space
@@ -251,7 +264,7 @@ TESSERA_FORCEINLINE void shadeLanes(const ShadeFrame& f, const TriangleLanes& t,
     face = select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
     vec3x nrm = select3(useInterp, nInterp, face);
     nrm = nrm * (vfloatx(1.0f) / sqrt(dot(nrm, nrm)));
-    if constexpr (kDoubleSided) {
+    if (doubleSided) {
         const vmaskx back = t.facing == vintx(1);  // Facing::Back
         const vmaskx flip = back & ((t.flags & vintx(kDrawDoubleSided)) != vintx(0));
         nrm = select3(flip, vec3x{-nrm.x, -nrm.y, -nrm.z}, nrm);
@@ -282,34 +295,38 @@ TESSERA_FORCEINLINE void shadeLanes(const ShadeFrame& f, const TriangleLanes& t,
         const ShadeLight& L = f.lights[li];
         const vec3x dir = broadcast3(L.direction);
         vec3x radiance = broadcast3(L.radiance);
+        // The unit direction to the light, its radiance at the point, and the lanes it lights;
+        // then one Blinn-Phong term for every light type (one inlined copy of pow, not two).
+        vec3x l;
+        vmaskx ok;
         if (L.type == 0) {  // directional
-            rgb = rgb + blinnPhong(nrm, invN, vec3x{-dir.x, -dir.y, -dir.z}, e, radiance, rDiffuse, rSpecular,
-                                   m.exponent, nOk, eOk);
-            continue;
+            l = vec3x{-dir.x, -dir.y, -dir.z};
+            ok = nOk;
+        } else {
+            const vec3x toLight = broadcast3(L.positionRel) - p;
+            const vfloatx d = sqrt(dot(toLight, toLight));
+            const vmaskx lit = covered & (d > vfloatx(0.0f));  // a light at the point adds nothing
+            vfloatx dd = d * d;
+            dd = select(dd > vfloatx(1e-8f), dd, vfloatx(1e-8f));
+            vfloatx scale = vfloatx(1.0f) / dd;
+            if (L.range > 0.0f) {
+                const vfloatx q = d / vfloatx(L.range);
+                scale = scale * clamp01(vfloatx(1.0f) - q * q * q * q);
+            }
+            if (L.type == 2) {  // spot
+                const vfloatx safeD = select(lit, d, vfloatx(1.0f));
+                const vfloatx cosTheta = -dot(dir, toLight) / safeD;
+                const float span = L.cosInner - L.cosOuter > 1e-3f ? L.cosInner - L.cosOuter : 1e-3f;
+                const vfloatx tt = clamp01((cosTheta - vfloatx(L.cosOuter)) / vfloatx(span));
+                scale = scale * (tt * tt);
+            }
+            // Clamp: infinite radiance times a zero cosine would be NaN (a black pixel).
+            radiance = radiance * scale;
+            radiance = {min(radiance.x, vfloatx(3.40282347e38f)), min(radiance.y, vfloatx(3.40282347e38f)),
+                        min(radiance.z, vfloatx(3.40282347e38f))};
+            ok = nOk & lit & (scale != vfloatx(0.0f));
+            l = toLight * (vfloatx(1.0f) / select(ok, d, vfloatx(1.0f)));
         }
-        const vec3x toLight = broadcast3(L.positionRel) - p;
-        const vfloatx d = sqrt(dot(toLight, toLight));
-        const vmaskx lit = covered & (d > vfloatx(0.0f));  // a light at the point adds nothing
-        vfloatx dd = d * d;
-        dd = select(dd > vfloatx(1e-8f), dd, vfloatx(1e-8f));
-        vfloatx scale = vfloatx(1.0f) / dd;
-        if (L.range > 0.0f) {
-            const vfloatx q = d / vfloatx(L.range);
-            scale = scale * clamp01(vfloatx(1.0f) - q * q * q * q);
-        }
-        if (L.type == 2) {  // spot
-            const vfloatx safeD = select(lit, d, vfloatx(1.0f));
-            const vfloatx cosTheta = -dot(dir, toLight) / safeD;
-            const float span = L.cosInner - L.cosOuter > 1e-3f ? L.cosInner - L.cosOuter : 1e-3f;
-            const vfloatx tt = clamp01((cosTheta - vfloatx(L.cosOuter)) / vfloatx(span));
-            scale = scale * (tt * tt);
-        }
-        // Clamp: infinite radiance times a zero cosine would be NaN (a black pixel).
-        radiance = radiance * scale;
-        radiance = {min(radiance.x, vfloatx(3.40282347e38f)), min(radiance.y, vfloatx(3.40282347e38f)),
-                    min(radiance.z, vfloatx(3.40282347e38f))};
-        const vmaskx ok = nOk & lit & (scale != vfloatx(0.0f));
-        const vec3x l = toLight * (vfloatx(1.0f) / select(ok, d, vfloatx(1.0f)));
         rgb = rgb + blinnPhong(nrm, invN, l, e, radiance, rDiffuse, rSpecular, m.exponent, ok, eOk);
     }
     storeu(out[0], select(covered, finiteOrClamped(rgb.x), vfloatx(0.0f)));
@@ -341,11 +358,15 @@ TESSERA_FORCEINLINE void storeTarget(float* p, vfloatx v, bool nonTemporal) {
         storeu(p, v);
 }
 
-// One kernel body, compiled for every combination of the streams a frame needs: a frame
-// without vertex colours never gathers them, without normals never gathers normals, etc.
-template <bool kColors, bool kNormals, bool kScalarPath, bool kDoubleSided>
+// One kernel body, compiled for each combination of the vertex streams a frame needs: a
+// frame without vertex colours never gathers them, without normals never gathers normals.
+// Textured (scalar-path) and double-sided draws are frame-wide flags tested per row group
+// instead: each costs a predictable branch where unused, and as template parameters they
+// made 16 copies of this body (and of pow), which took the scalar TU minutes to compile.
+template <bool kColors, bool kNormals>
 void shadeBinT(const ShadeBinJob& job) {
     const ShadeFrame& f = *job.frame;
+    const bool scalarPath = f.anyScalarPath, doubleSided = f.anyDoubleSided;
     const vfloatx inf(__builtin_inff()), zeroF(0.0f);
     // The targets in locals: stores through float* could alias `job`'s fields, so the
     // compiler would reload each pointer after every store.
@@ -411,33 +432,33 @@ void shadeBinT(const ShadeBinJob& job) {
                 // Lanes of textured materials go to the scalar reference, per lane; a group
                 // of one textured draw needs no vector shading at all.
                 uint32_t scalarLanes = 0;
-                if (oneDraw && kScalarPath && (drawFlags & kDrawScalarPath)) {
+                if (oneDraw && scalarPath && (drawFlags & kDrawScalarPath)) {
                     for (int c = 0; c < 10; ++c) storeu(out[c], zeroF);
                     scalarLanes = coveredBits;
                 } else {
                     TriangleLanes t;
                     if (oneTriangle) {
-                        broadcastTriangle<kColors, kNormals, kDoubleSided>(f, firstInst, firstPrim, t);
+                        broadcastTriangle<kColors, kNormals>(f, firstInst, firstPrim, doubleSided, t);
                     } else {
                         const vintx prim = select(covered, vintx::load(primBuf), vintx(0));
-                        gatherTriangles<kColors, kNormals, kDoubleSided>(f, safeInst, prim, oneDraw, firstInst, t);
+                        gatherTriangles<kColors, kNormals>(f, safeInst, prim, oneDraw, firstInst, doubleSided, t);
                     }
-                    shadeLanes<kColors, kNormals, kDoubleSided>(f, t, x0, y, covered, out);
-                    if (kScalarPath && !oneDraw)
+                    shadeLanes<kColors, kNormals>(f, t, x0, y, covered, doubleSided, out);
+                    if (scalarPath && !oneDraw)
                         scalarLanes = movemask(covered & ((t.flags & vintx(kDrawScalarPath)) != vintx(0)));
                 }
-                for (int i = 0; i < kLanes; ++i)
-                    if (scalarLanes >> i & 1) {
-                        float rgbS[3], nS[3], aS[3];
-                        f.scalarShade(f.scalarContext, uint32_t(instBuf[i]), uint32_t(primBuf[i]), x0 + i, y, rgbS,
-                                      nS, aS);
-                        for (int c = 0; c < 3; ++c) {
-                            out[c][i] = rgbS[c];
-                            out[3][i] = 1.0f;
-                            out[4 + c][i] = nS[c];
-                            out[7 + c][i] = aS[c];
-                        }
+                for (uint32_t bits = scalarLanes; bits != 0; bits &= bits - 1) {
+                    const int i = __builtin_ctz(bits);
+                    float rgbS[3], nS[3], aS[3];
+                    f.scalarShade(f.scalarContext, uint32_t(instBuf[i]), uint32_t(primBuf[i]), x0 + i, y, rgbS, nS,
+                                  aS);
+                    for (int c = 0; c < 3; ++c) {
+                        out[c][i] = rgbS[c];
+                        out[3][i] = 1.0f;
+                        out[4 + c][i] = nS[c];
+                        out[7 + c][i] = aS[c];
                     }
+                }
             }
             // Outputs: a full group's RGBA as one register transpose and its Z in vectors
             // (1 / key or -key in double, rounded once: the scalar loop's bits; a key is
@@ -473,25 +494,11 @@ void shadeBinT(const ShadeBinJob& job) {
 // The specialisation this frame's streams call for.
 void shadeBinSpecialised(const ShadeBinJob& job) {
     const ShadeFrame& f = *job.frame;
-    const int key = (f.anyColors ? 1 : 0) | (f.anyNormals ? 2 : 0) | (f.anyScalarPath ? 4 : 0) |
-                    (f.anyDoubleSided ? 8 : 0);
-    switch (key) {
-        case 0: return shadeBinT<false, false, false, false>(job);
-        case 1: return shadeBinT<true, false, false, false>(job);
-        case 2: return shadeBinT<false, true, false, false>(job);
-        case 3: return shadeBinT<true, true, false, false>(job);
-        case 4: return shadeBinT<false, false, true, false>(job);
-        case 5: return shadeBinT<true, false, true, false>(job);
-        case 6: return shadeBinT<false, true, true, false>(job);
-        case 7: return shadeBinT<true, true, true, false>(job);
-        case 8: return shadeBinT<false, false, false, true>(job);
-        case 9: return shadeBinT<true, false, false, true>(job);
-        case 10: return shadeBinT<false, true, false, true>(job);
-        case 11: return shadeBinT<true, true, false, true>(job);
-        case 12: return shadeBinT<false, false, true, true>(job);
-        case 13: return shadeBinT<true, false, true, true>(job);
-        case 14: return shadeBinT<false, true, true, true>(job);
-        default: return shadeBinT<true, true, true, true>(job);
+    switch ((f.anyColors ? 1 : 0) | (f.anyNormals ? 2 : 0)) {
+        case 0: return shadeBinT<false, false>(job);
+        case 1: return shadeBinT<true, false>(job);
+        case 2: return shadeBinT<false, true>(job);
+        default: return shadeBinT<true, true>(job);
     }
 }
 

@@ -1,17 +1,19 @@
 // SPDX-License-Identifier: Apache-2.0
 //
 // config.h — what every per-ISA translation unit (simd/ headers, *_isa.cpp kernels and
-// tests) agrees on: TESSERA_FORCEINLINE, which ISA this TU is built for (from TESSERA_ISA_NS,
-// set by tessera_add_isa_variants() in simd/isa.cmake), a check that the matching compiler
-// flags are on, kThisIsa, and the constant tags zero, one and step.
+// tests) agrees on: TESSERA_FORCEINLINE and TESSERA_NOINLINE, which ISA this TU is built
+// for (from TESSERA_ISA_NS, set by tessera_add_isa_variants() in simd/isa.cmake), a check
+// that the matching compiler flags are on, kThisIsa, and the constant tags zero, one and step.
 #pragma once
 
 #include "simd/isa.h"
 
 #if defined(_MSC_VER)
 #define TESSERA_FORCEINLINE __forceinline
+#define TESSERA_NOINLINE __declspec(noinline)
 #else
 #define TESSERA_FORCEINLINE inline __attribute__((always_inline))
+#define TESSERA_NOINLINE __attribute__((noinline))
 #endif
 
 /// Makes an x86 vector register's value opaque to the optimizer, at no run-time cost. For
