@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 //
 // tests/simd/isa_test.h — support for tests compiled once per ISA (tests/simd/*_test_isa.cpp,
-// built by tessera_add_isa_variants): TESSERA_ISA_TEST registers Suite_<isa>.Name and skips
-// it where the CPU lacks the ISA; expectSameAsScalar() runs an op on this TU's native
+// built by tessera_add_isa_variants): TESSERA_ISA_TEST declares Suite_<isa>.Name, skipped
+// where the CPU lacks the ISA (isa_test_registry.cpp registers it); expectSameAsScalar() runs an op on this TU's native
 // vectors and on vfloat_n/vint_n/vmask_n<kLanes> over shared edge and random inputs, and
 // compares the lanes bit for bit.
 #pragma once
@@ -14,21 +14,29 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "isa_test_entry.h"
 #include "simd/cpu_features.h"
 #include "simd/simd.h"
 
-/// TEST(Suite_<isa>, Name) whose body runs only where isSupported(kThisIsa). The body is a
-/// separate, never-inlined function, so nothing compiled for the ISA runs before the check;
-/// the skip path uses only strings every variant shares (so the linker's baseline copy).
+/// A test of Suite_<isa>.Name that runs its body only where isSupported(kThisIsa). The
+/// macro creates no test object and runs no code at start-up: it places a constant pointer
+/// to a constant entry (names, ISA, body) in the linker section `tessera_isa_tests`, and
+/// isa_test_registry.cpp, compiled with the baseline flags, registers every entry with
+/// GoogleTest and checks the CPU before calling the body. A TEST() here would register from
+/// a static initializer compiled with this TU's flags, which is code for the ISA running
+/// before any check: under AddressSanitizer, GCC clears that initializer's stack redzones
+/// with a 64-byte AVX-512 store, and the whole test binary died with SIGILL on a CPU
+/// without AVX-512 (found on such a machine; the Release build was lucky, not safe).
+/// Pointers, not the entries, go in the section: GCC may align a 40-byte object to 32 bytes,
+/// which would leave gaps in the array the linker builds; a pointer is 8 bytes, aligned 8.
 #define TESSERA_ISA_TEST(suite, name) TESSERA_ISA_TEST_1(suite, name, TESSERA_ISA_NS)
 #define TESSERA_ISA_TEST_1(suite, name, isa) TESSERA_ISA_TEST_2(suite, name, isa)
-#define TESSERA_ISA_TEST_2(suite, name, isa)                                              \
-    [[gnu::noinline]] static void suite##_##name##_body();                                \
-    TEST(suite##_##isa, name) {                                                           \
-        if (!::tessera::isSupported(kThisIsa))                                            \
-            GTEST_SKIP() << "CPU lacks " << ::tessera::isaName(kThisIsa);                 \
-        suite##_##name##_body();                                                          \
-    }                                                                                     \
+#define TESSERA_ISA_TEST_2(suite, name, isa)                                                     \
+    static void suite##_##name##_body();                                                         \
+    static constexpr ::tessera::IsaTestEntry suite##_##name##_entry{                             \
+        #suite "_" #isa, #name, __FILE__, __LINE__, kThisIsa, &suite##_##name##_body};           \
+    [[gnu::used, gnu::section("tessera_isa_tests")]] static const ::tessera::IsaTestEntry* const \
+        suite##_##name##_registered = &suite##_##name##_entry;                                   \
     static void suite##_##name##_body()
 
 namespace tessera::TESSERA_ISA_NS {
