@@ -28,9 +28,12 @@ if(TESSERA_WERROR)
 endif()
 if(TESSERA_SANITIZE)
   add_compile_options(-fsanitize=${TESSERA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  # Sanitizer reports need the line tables, not a debugger's variable locations: without
-  # var-tracking (GCC) the ASan scalar shading TU compiles in 2 min instead of 5 (its
-  # dataflow was half the time), which CI's 2 cores feel directly.
+  # CI builds the tree twice more with sanitizers on 2 cores, so their compile time counts.
+  # -O1 (after the build type's -O2 on the command line, so it wins) is what the ASan
+  # documentation recommends and halves the compile time of the large kernel TUs (the ASan
+  # scalar shading TU: 133 s at -O2, 62 s at -O1). Reports need the line tables, not a
+  # debugger's variable locations: without var-tracking (GCC) that TU took 296 s at -O2.
+  add_compile_options(-O1)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-fno-var-tracking)
   endif()
