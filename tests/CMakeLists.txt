@@ -35,3 +35,13 @@ tessera_test_folder(scene tessera_gltf tessera_image OpenEXR::OpenEXR nlohmann_j
 tessera_test_folder(core tessera_core tessera_gltf nlohmann_json::nlohmann_json)
 tessera_test_folder(tools tessera_tools nlohmann_json::nlohmann_json)
 tessera_test_folder(golden tessera_tools nlohmann_json::nlohmann_json)
+
+# The per-ISA kernel objects carry no start-up code (tests/support/check_no_static_init.cmake).
+set(isa_kernel_objects "")
+foreach(isa IN LISTS TESSERA_ISAS)
+  list(APPEND isa_kernel_objects "$<TARGET_OBJECTS:tessera_core_${isa}>")
+endforeach()
+add_test(NAME IsaKernels.NoStaticInitializers
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DOBJECTS=$<JOIN:${isa_kernel_objects},|>"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/support/check_no_static_init.cmake)
+set_tests_properties(IsaKernels.NoStaticInitializers PROPERTIES LABELS core)
