@@ -134,16 +134,15 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         job.eye = &g.posEye[d][range.begin].x;
         job.outcode = &g.outcode[d][range.begin];
         job.snapped = &g.snapped[d][range.begin].x;
-        kernel.transformPositions(job);
-
-        std::vector<glm::vec3>& normals = g.normalWorld[d];
-        for (size_t i = range.begin; i < std::min(range.end, prim.normals.size()); ++i) {
-            // In double: normals of length 1e-30 or 1e30 are valid directions, but their
-            // float length under- or overflows.
-            const glm::dvec3 n = normalToWorld[d] * glm::dvec3(prim.normals[i]);
-            const double len = glm::length(n);
-            normals[i] = std::isfinite(len) && len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f);
+        // Normals in double: those of length 1e-30 or 1e30 are valid directions, but their
+        // float length under- or overflows.
+        if (range.begin < prim.normals.size()) {
+            job.normals = &prim.normals[range.begin].x;
+            job.normalCount = std::min(range.end, prim.normals.size()) - range.begin;
+            job.normalToWorld = &normalToWorld[d][0][0];
+            job.normalWorld = &g.normalWorld[d][range.begin].x;
         }
+        kernel.transformPositions(job);
     });
 
     // Triangles: the facing of every one, shared by culling (front end) and shading: the

@@ -70,6 +70,8 @@ TESSERA_FORCEINLINE vdouble8 abs(vdouble8 a) {
 TESSERA_FORCEINLINE vdouble8 operator/(vdouble8 a, vdouble8 b) {
     return {_mm256_div_pd(a.lo, b.lo), _mm256_div_pd(a.hi, b.hi)};
 }
+/// IEEE square root, correctly rounded.
+TESSERA_FORCEINLINE vdouble8 sqrt(vdouble8 a) { return {_mm256_sqrt_pd(a.lo), _mm256_sqrt_pd(a.hi)}; }
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble8 min(vdouble8 a, vdouble8 b) {
     return {_mm256_min_pd(a.lo, b.lo), _mm256_min_pd(a.hi, b.hi)};

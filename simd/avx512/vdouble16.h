@@ -70,6 +70,8 @@ TESSERA_FORCEINLINE vdouble16 abs(vdouble16 a) {
 TESSERA_FORCEINLINE vdouble16 operator/(vdouble16 a, vdouble16 b) {
     return {_mm512_div_pd(a.lo, b.lo), _mm512_div_pd(a.hi, b.hi)};
 }
+/// IEEE square root, correctly rounded.
+TESSERA_FORCEINLINE vdouble16 sqrt(vdouble16 a) { return {_mm512_sqrt_pd(a.lo), _mm512_sqrt_pd(a.hi)}; }
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble16 min(vdouble16 a, vdouble16 b) {
     return {_mm512_min_pd(a.lo, b.lo), _mm512_min_pd(a.hi, b.hi)};

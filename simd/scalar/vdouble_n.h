@@ -70,6 +70,11 @@ struct vdouble_n {
         for (int i = 0; i < N; ++i) a.v[i] /= b.v[i];
         return a;
     }
+    /// IEEE square root, correctly rounded (sqrtpd); NaN for negative lanes.
+    friend TESSERA_FORCEINLINE vdouble_n sqrt(vdouble_n a) {
+        for (int i = 0; i < N; ++i) a.v[i] = __builtin_sqrt(a.v[i]);
+        return a;
+    }
     /// a < b ? a : b, like minpd: b when either is NaN.
     friend TESSERA_FORCEINLINE vdouble_n min(vdouble_n a, vdouble_n b) {
         for (int i = 0; i < N; ++i) a.v[i] = a.v[i] < b.v[i] ? a.v[i] : b.v[i];

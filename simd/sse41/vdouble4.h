@@ -71,6 +71,8 @@ TESSERA_FORCEINLINE vdouble4 abs(vdouble4 a) {
 TESSERA_FORCEINLINE vdouble4 operator/(vdouble4 a, vdouble4 b) {
     return {_mm_div_pd(a.lo, b.lo), _mm_div_pd(a.hi, b.hi)};
 }
+/// IEEE square root, correctly rounded.
+TESSERA_FORCEINLINE vdouble4 sqrt(vdouble4 a) { return {_mm_sqrt_pd(a.lo), _mm_sqrt_pd(a.hi)}; }
 /// a < b ? a : b: b when either is NaN.
 TESSERA_FORCEINLINE vdouble4 min(vdouble4 a, vdouble4 b) {
     return {_mm_min_pd(a.lo, b.lo), _mm_min_pd(a.hi, b.hi)};

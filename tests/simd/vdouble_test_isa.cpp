@@ -67,6 +67,9 @@ TESSERA_ISA_TEST(VDouble, ArithmeticMatchesIeeeDoubleBitForBit) {
     expectLanes("*", [](vdoublex a, vdoublex b) { return a * b; }, [](double a, double b) { return a * b; });
     expectLanes("abs", [](vdoublex a, vdoublex) { return abs(a); }, [](double a, double) { return std::fabs(a); });
     expectLanes("/", [](vdoublex a, vdoublex b) { return a / b; }, [](double a, double b) { return a / b; });
+    expectLanes("sqrt", [](vdoublex a, vdoublex) { return sqrt(a); }, [](double a, double) { return std::sqrt(a); });
+    expectLanes("sqrt|a|", [](vdoublex a, vdoublex) { return sqrt(abs(a)); },
+                [](double a, double) { return std::sqrt(std::fabs(a)); });
     // minpd / maxpd semantics: the second operand when either is NaN or both are zeros.
     expectLanes("min", [](vdoublex a, vdoublex b) { return min(a, b); },
                 [](double a, double b) { return a < b ? a : b; });
