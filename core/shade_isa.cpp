@@ -27,7 +27,7 @@ static_assert(sizeof(ShadeDraw) == kDrawFields * 4 && sizeof(ShadeMaterial) == k
 // The scalar variant (the reference, its vectors arrays of 8 floats) keeps its two largest
 // bodies, blinnPhong and shadeLanes, out of line: inlined, GCC's alias walking and (with -g)
 // variable tracking over the one huge function took its TU 290 s to compile, and far longer
-// under the sanitizers; out of line, 36 s. The SIMD variants inline them: out of line, the
+// under the sanitizers; out of line, 30 s. The SIMD variants inline them: out of line, the
 // TriangleLanes and vec3x arguments go through memory, 21% more instructions in the avx2
 // shading of the 1M-triangle sphere (callgrind, shade_bench), for 10 s of compile time saved.
 #if TESSERA_ISA_IS_SCALAR
@@ -100,8 +100,8 @@ TESSERA_FORCEINLINE MaterialLanes broadcastMaterial(const ShadeMaterial& m) {
 // glTF default) the power is the cosine itself and pow is not evaluated: per lane the
 // select below picks the same value either way.
 TESSERA_SHADE_OUTLINED vec3x blinnPhong(const vec3x& n, vfloatx invN, const vec3x& l, const vec3x& e,
-                                     const vec3x& radiance, const vec3x& rDiffuse, const vec3x& rSpecular,
-                                     vfloatx exponent, vmaskx ok, vmaskx eyeOk) {
+                                        const vec3x& radiance, const vec3x& rDiffuse, const vec3x& rSpecular,
+                                        vfloatx exponent, vmaskx ok, vmaskx eyeOk) {
     const vfloatx nDotL = dot(n, l);
     const vfloatx diffuse = maxZero(nDotL * invN);
     const vec3x b = (l + e) * vfloatx(0.5f);
@@ -210,7 +210,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
 // into out[0..2], out[4..6], out[7..9] (out[3], alpha, too); lanes off `covered` get zeros.
 template <bool kColors, bool kNormals>
 TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vmaskx covered,
-                                    bool doubleSided, float (*out)[kLanes]) {
+                                       bool doubleSided, float (*out)[kLanes]) {
     const vec3x forward = broadcast3(f.forward);
     const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
     // Perspective-correct barycentrics at the pixel centre from the clip-space

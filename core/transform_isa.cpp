@@ -10,8 +10,7 @@
 // those are float, the plane distances in double. And the normals to world space in double,
 // in glm's order too (as scalar double code in the vertex loop they cost 53 instructions a
 // vertex, more than the whole SIMD position transform's 49; here 19, avx2, callgrind of
-// the 1M-triangle sphere).
-// Any worker thread, on its own range.
+// the 1M-triangle sphere). Any worker thread, on its own range.
 #include <cstddef>
 
 #include "core/clip.h"

@@ -2,9 +2,9 @@
 //
 // tests/simd/isa_test.h — support for tests compiled once per ISA (tests/simd/*_test_isa.cpp,
 // built by tessera_add_isa_variants): TESSERA_ISA_TEST declares Suite_<isa>.Name, skipped
-// where the CPU lacks the ISA (isa_test_registry.cpp registers it); expectSameAsScalar() runs an op on this TU's native
-// vectors and on vfloat_n/vint_n/vmask_n<kLanes> over shared edge and random inputs, and
-// compares the lanes bit for bit.
+// where the CPU lacks the ISA (isa_test_registry.cpp registers it); expectSameAsScalar()
+// runs an op on this TU's native vectors and on vfloat_n/vint_n/vmask_n<kLanes> over
+// shared edge and random inputs, and compares the lanes bit for bit.
 #pragma once
 
 #include <gtest/gtest.h>
