@@ -31,16 +31,6 @@ inline bool farEdgeMayCrossView(uint32_t a, uint32_t b) {
     return (a & b & kOutBeyondLimit) && !(a & b & kSides);
 }
 
-// Unclipped triangles waiting for the classifier kernel, in submission order.
-struct SetupBatch {
-    static constexpr uint32_t kCapacity = 256;  // a multiple of 16, the widest vector
-    static constexpr uint32_t kPad = 16;        // the kernel reads whole vectors
-    uint32_t tri[kCapacity];
-    uint32_t vertex[3][kCapacity + kPad];
-    uint8_t verdict[kCapacity + kPad];
-    uint32_t count = 0;
-};
-
 // Stage 2 + 3 for one chunk of one draw's triangles.
 class ChunkSetup {
 public:
@@ -52,27 +42,67 @@ public:
           clip_(g.posClip[chunk.draw]),
           snapped_(g.snapped[chunk.draw]),
           outcode_(g.outcode[chunk.draw]),
-          facing_(g.facing[chunk.draw]),
           planes_(planes),
           kernels_(kernels),
           chunk_(chunk),
           W_(g.camera.width),
           H_(g.camera.height),
           perspective_(g.camera.projection == scene::Projection::Perspective),
-          // The kernel gathers x and y at 2 * vertex, in int32.
-          useKernel_(snapped_.size() < (size_t(1) << 30)) {}
+          // The kernels gather clip coordinates at 4 * vertex and indices at 3 * triangle,
+          // in int32.
+          useKernel_(snapped_.size() < (size_t(1) << 29) && prim_.triangleCount() < (size_t(1) << 29)) {}
 
     void run() {
         chunk_.out.clear();
-        for (uint32_t t = chunk_.first; t < chunk_.first + chunk_.count; ++t) assemble(t);
-        flush();
+        chunk_.stats.trianglesIn += chunk_.count;
+        const uint32_t end = chunk_.first + chunk_.count;
+        if (!useKernel_) {
+            for (uint32_t t = chunk_.first; t < end; ++t) assemble(t);
+            return;
+        }
+        // The classifier decides most triangles in vector lanes; the survivors are set up
+        // here in submission order, and the undecided ones go the scalar way.
+        for (uint32_t first = chunk_.first; first < end; first += kBatch) {
+            SetupClassifyJob job;
+            job.indices = prim_.indices.data();
+            job.first = first;
+            job.count = std::min(kBatch, end - first);
+            job.outcode = outcode_.data();
+            job.snapped = snapped_.data();
+            job.width = W_;
+            job.height = H_;
+            job.mirrored = draw_.mirrored;
+            job.cullBackFaces = !material_.doubleSided;
+            job.survivor = survivor_;
+            SetupClassifyResult result;
+            job.result = &result;
+            kernels_.classifySetup(job);
+            chunk_.stats.refusedBeyondLimit += result.refused;
+            chunk_.stats.culledBackFace += result.culledBack;
+            chunk_.stats.coverNoCentre += result.noCentre;
+            // Runs of survivors to set up go to the records kernel, in order; the few the
+            // classifier left undecided between them go the scalar way.
+            for (uint32_t i = 0; i < result.survivors;) {
+                if (survivor_[i] & kSurvivorScalar) {
+                    assemble(survivor_[i++] & ~kSurvivorScalar);
+                    continue;
+                }
+                uint32_t j = i + 1;
+                while (j < result.survivors && !(survivor_[j] & kSurvivorScalar)) ++j;
+                setupRun(survivor_ + i, j - i);
+                i = j;
+            }
+        }
     }
 
 private:
-    // Stage 2: the rejects that need no setup, then the unclipped batch or the clipper.
+    static constexpr uint32_t kBatch = 256;  // a multiple of 16, the widest vector
+
+    // Stages 2-3 of one triangle, the scalar way: the rejects that need no setup, the
+    // facing (culling uses that of the whole original triangle, facing.h), then setup of
+    // an unclipped triangle or the clipper. The classifier kernel makes the same decisions.
     void assemble(uint32_t t) {
         const uint32_t* idx = &prim_.indices[size_t(t) * 3];
-        ++chunk_.stats.trianglesIn;
         if (idx[0] == idx[1] || idx[1] == idx[2] || idx[0] == idx[2]) return;  // zero area
         // Trivial reject: all three vertices beyond the same frustum plane.
         const uint32_t o0 = outcode_[idx[0]], o1 = outcode_[idx[1]], o2 = outcode_[idx[2]];
@@ -84,48 +114,35 @@ private:
             ++chunk_.stats.refusedBeyondLimit;
             return;
         }
-        // Culling uses the facing of the whole original triangle (facing.h).
-        const Facing facing = Facing(facing_[t]);
+        const Facing facing =
+            vertexFacing(idx, clip_.data(), snapped_.data(), outcode_.data(), W_, H_, draw_.mirrored);
         if (facing == Facing::Degenerate) return;
         if (facing == Facing::Back && !material_.doubleSided) {
             ++chunk_.stats.culledBackFace;
             return;
         }
-        if (!((o0 | o1 | o2) & kClipMask)) {
-            // The common case: snapped already, no clipping. Batched for the classifier.
-            if (!useKernel_) return setupUnclipped(t, idx);
-            SetupBatch& b = batch_;
-            b.tri[b.count] = t;
-            for (int k = 0; k < 3; ++k) b.vertex[k][b.count] = idx[k];
-            if (++b.count == SetupBatch::kCapacity) flush();
-            return;
-        }
-        flush();  // submission order: the batch's records come first
+        if (!((o0 | o1 | o2) & kClipMask)) return setupUnclipped(t, idx);  // snapped already
         setupClipped(t, idx);
     }
 
-    // Classifies the batch kLanes triangles at a time and sets up the survivors in order.
-    void flush() {
-        SetupBatch& b = batch_;
-        if (b.count == 0) return;
-        for (uint32_t i = b.count; i < b.count + SetupBatch::kPad; ++i)
-            for (int k = 0; k < 3; ++k) b.vertex[k][i] = b.vertex[k][0];
-        SetupClassifyJob job;
+    // Stage 3 of `count` unclipped triangles the classifier kept, by the records kernel,
+    // straight into the chunk's array.
+    void setupRun(const uint32_t* triangles, uint32_t count) {
+        std::vector<SetupTriangle>& out = chunk_.out;
+        const size_t base = out.size();
+        out.resize(base + count);
+        SetupRecordsJob job;
+        job.indices = prim_.indices.data();
+        job.triangles = triangles;
+        job.count = count;
         job.snapped = snapped_.data();
-        for (int k = 0; k < 3; ++k) job.vertex[k] = b.vertex[k];
-        job.count = b.count;
+        job.clip = &clip_.data()->x;
         job.width = W_;
         job.height = H_;
-        job.verdict = b.verdict;
-        kernels_.classifySetup(job);
-        for (uint32_t i = 0; i < b.count; ++i) {
-            const SetupVerdict v = SetupVerdict(b.verdict[i]);
-            if (v == SetupVerdict::DropNoCentre) ++chunk_.stats.coverNoCentre;
-            if (v != SetupVerdict::Setup) continue;
-            const uint32_t t = b.tri[i];
-            setupUnclipped(t, &prim_.indices[size_t(t) * 3]);
-        }
-        b.count = 0;
+        job.perspective = perspective_;
+        job.instId = draw_.instId;
+        job.out = out.data() + base;
+        out.resize(base + kernels_.setupRecords(job));
     }
 
     // Stage 3 of an unclipped triangle: edges and box first, so that a triangle covering
@@ -185,14 +202,13 @@ private:
     const std::vector<glm::vec4>& clip_;
     const std::vector<SubpixelXY>& snapped_;
     const std::vector<uint32_t>& outcode_;
-    const std::vector<uint8_t>& facing_;
     const ClipPlanes& planes_;
     const KernelTable& kernels_;
     Chunk& chunk_;
     const int W_, H_;
     const bool perspective_;
     const bool useKernel_;
-    SetupBatch batch_;
+    uint32_t survivor_[kBatch];
 };
 
 }  // namespace

@@ -63,26 +63,58 @@ struct TransformJob {
 };
 using TransformFn = void (*)(const TransformJob& job);
 
-/// What the stage 3 classifier (setup_isa.cpp) decided for one unclipped triangle.
-enum class SetupVerdict : uint8_t {
-    Setup,         // may cover a pixel centre, or undecided: scalar setup decides
-    DropEmpty,     // zero snapped area, or no pixel centre of the viewport in its box
-    DropNoCentre,  // a small box (kSmallBoxPixels) and no centre in it covered
+/// The triangles a stages 2-3 classifier run (setup_isa.cpp) leaves to the front end, and
+/// what it dropped. Every decision is what the scalar front end (front_end.cpp) would make.
+struct SetupClassifyResult {
+    uint32_t survivors = 0;   // entries written to SetupClassifyJob::survivor
+    uint32_t refused = 0;     // an edge beyond the exactness limit that may cross the view
+    uint32_t culledBack = 0;  // back faces of a single-sided material
+    uint32_t noCentre = 0;    // a small box (kSmallBoxPixels) and no centre in it covered
+    // The other drops are counted nowhere: a repeated vertex, all three vertices beyond one
+    // frustum plane, zero snapped area, no viewport centre in the box.
 };
 
-/// Stage 3 job (setup_isa.cpp): verdicts for `count` triangles of one draw whose three
-/// vertices were snapped (no clipping needed), given by their vertex numbers. The vertex
-/// arrays are readable up to `count` rounded up to a multiple of 16 (pad with a valid vertex
-/// number); the draw has fewer than 2^30 vertices. Only `Setup` triangles can yield a record,
-/// and each drop is what setupSnappedTriangle + mayCoverACentre would decide.
+/// Set in a survivor entry: the kernel did not decide the triangle (a vertex to clip or not
+/// snappable, or an edge span of 128 px or more); the scalar front end takes it whole.
+/// Clear: unclipped and seen (a front face, or double-sided), covering a pixel centre or
+/// with a box of more than kSmallBoxPixels: set it up.
+inline constexpr uint32_t kSurvivorScalar = 0x80000000u;
+
+/// Stages 2-3 job (setup_isa.cpp): triangles [first, first + count) of one draw, read from
+/// its index list and stage 1's per-vertex outcodes and snapped positions. The draw has
+/// fewer than 2^29 triangles and vertices (indices are gathered in int32).
 struct SetupClassifyJob {
-    const SubpixelXY* snapped;   // the draw's snapped vertices
-    const uint32_t* vertex[3];   // per candidate, its vertices in index-list order
-    uint32_t count;
+    const uint32_t* indices;     // the draw's index list, 3 per triangle
+    uint32_t first, count;
+    const uint32_t* outcode;     // per vertex (clip.h)
+    const SubpixelXY* snapped;   // per vertex; valid where the outcode has no kOutUnsnappable
     int width, height;           // viewport, pixels
-    uint8_t* verdict;            // out: SetupVerdict per candidate, `count` rounded up as above
+    bool mirrored;               // the node flips winding (facing.h)
+    bool cullBackFaces;          // the material is single-sided
+    uint32_t* survivor;          // out: triangle numbers in order, | kSurvivorScalar; room for
+                                 // `count` rounded up to a multiple of 16
+    SetupClassifyResult* result; // out
 };
 using SetupClassifyFn = void (*)(const SetupClassifyJob& job);
+
+/// Stage 3 job (setup_isa.cpp): the records of `count` unclipped triangles of one draw that
+/// the classifier kept (survivors without kSurvivorScalar), kLanes at a time, appended to
+/// `out` in order: bit for bit what the scalar front end's setupSnappedTriangle,
+/// depthPlaneOf and key bounds give, and like it dropping a triangle seen edge-on. The draw
+/// has fewer than 2^29 vertices (clip coordinates are gathered at 4 * vertex, in int32).
+struct SetupRecordsJob {
+    const uint32_t* indices;     // the draw's index list, 3 per triangle
+    const uint32_t* triangles;   // triangle numbers, in order
+    uint32_t count;
+    const SubpixelXY* snapped;   // per vertex
+    const float* clip;           // per vertex x y z w (stage 1)
+    int width, height;           // viewport, pixels
+    bool perspective;            // depth key 1/w, else -Z
+    uint32_t instId;
+    SetupTriangle* out;          // room for `count` records
+};
+/// Returns the number of records written.
+using SetupRecordsFn = uint32_t (*)(const SetupRecordsJob& job);
 
 struct KernelTable {
     Isa isa;
@@ -90,6 +122,7 @@ struct KernelTable {
     ShadeBinFn shadeBin;     // shade_isa.cpp
     TransformFn transformPositions;  // transform_isa.cpp
     SetupClassifyFn classifySetup;   // setup_isa.cpp
+    SetupRecordsFn setupRecords;     // setup_isa.cpp
 };
 
 // The per-ISA entry points; each ISA's table lives in its raster_isa.cpp.
@@ -97,10 +130,10 @@ namespace scalar { const KernelTable& kernelTable(); void shadeBin(const ShadeBi
 namespace sse41 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
 namespace avx2 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
 namespace avx512 { const KernelTable& kernelTable(); void shadeBin(const ShadeBinJob&); void transformPositions(const TransformJob&); }
-namespace scalar { void classifySetup(const SetupClassifyJob&); }
-namespace sse41 { void classifySetup(const SetupClassifyJob&); }
-namespace avx2 { void classifySetup(const SetupClassifyJob&); }
-namespace avx512 { void classifySetup(const SetupClassifyJob&); }
+namespace scalar { void classifySetup(const SetupClassifyJob&); uint32_t setupRecords(const SetupRecordsJob&); }
+namespace sse41 { void classifySetup(const SetupClassifyJob&); uint32_t setupRecords(const SetupRecordsJob&); }
+namespace avx2 { void classifySetup(const SetupClassifyJob&); uint32_t setupRecords(const SetupRecordsJob&); }
+namespace avx512 { void classifySetup(const SetupClassifyJob&); uint32_t setupRecords(const SetupRecordsJob&); }
 
 /// The table for `wanted` (else TESSERA_ISA from the environment, else the best the CPU
 /// supports), never above what the CPU supports or what was compiled. Throws

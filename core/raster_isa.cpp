@@ -230,7 +230,7 @@ void rasterBin(const RasterBinJob& job) {
 
 const KernelTable& kernelTable() {
     static constexpr KernelTable kTable{kThisIsa, &rasterBin, &shadeBin, &transformPositions,
-                                         &classifySetup};
+                                         &classifySetup, &setupRecords};
     return kTable;
 }
 

@@ -1,15 +1,17 @@
 // SPDX-License-Identifier: Apache-2.0
 //
-// setup_isa.cpp — stage 3 kernel, compiled once per ISA: the cheap, exact rejects of
-// triangle setup for unclipped triangles, kLanes triangles per vector. Most triangles of a
-// dense mesh are a pixel or smaller and most of those cover no pixel centre; deciding that
-// here, before any record is built, is what keeps them off the scalar setup path
-// (triangle_setup.cpp) and out of memory. A lane the kernel cannot decide exactly in 32-bit
-// lanes goes to the scalar path, so the verdict never differs from what scalar setup and
-// mayCoverACentre (setup_triangle.h) decide. Called by the front end (front_end.cpp) on a
-// batch of its chunk, any worker thread.
+// setup_isa.cpp — stages 2-3 kernel, compiled once per ISA: the cheap, exact decisions of
+// assembly and setup for kLanes triangles per vector, straight from the index list and
+// stage 1's per-vertex outcodes and snapped positions. A dense mesh's triangles are mostly
+// back faces or a pixel or smaller, and most of the small ones cover no pixel centre;
+// deciding all of that here, in vector lanes, keeps them off the scalar front end
+// (front_end.cpp) and out of memory. A lane the kernel cannot decide exactly in 32-bit
+// lanes (a vertex to clip or not snappable, an edge span of 128 px or more) is left to the
+// scalar path, so no decision ever differs from the scalar front end's. Called
+// by the front end on a batch of its chunk, any worker thread.
 #include <cstdint>
 
+#include "core/clip.h"
 #include "core/kernels.h"
 #include "simd/simd.h"
 
@@ -17,10 +19,10 @@ namespace tessera::TESSERA_ISA_NS {
 
 namespace {
 
-// Edge spans below this many subpixels (16 px) keep every quantity below in int32: edge
-// coefficients < 2^12, offsets from a vertex to a centre of the box < 2^13, so each edge
-// value is below 2^26 in magnitude, and the doubled area below 2^25.
-constexpr int kSpanBits = 12;
+// Edge spans below this many subpixels (128 px) keep every quantity below exact in int32:
+// the doubled area's two products are below 2^30 each, and so are the two terms of an edge
+// value at a pixel centre of the box (coefficient and offset both below 2^15).
+constexpr int kSpanBits = 15;
 
 // Edge a -> b at pixel centres (px, py), minus the top-left bias (makeEdge in
 // triangle_setup.cpp): the same sign as its int64 value a*px + b*py + c, as an exact identity.
@@ -43,22 +45,60 @@ TESSERA_FORCEINLINE vintx edgeAt(const EdgeLanes& e, vintx px, vintx py) {
 TESSERA_FORCEINLINE vintx min3(vintx a, vintx b, vintx c) { return min(min(a, b), c); }
 TESSERA_FORCEINLINE vintx max3(vintx a, vintx b, vintx c) { return max(max(a, b), c); }
 
-// Verdicts of kLanes candidates starting at `first` (the arrays are padded to whole vectors).
-void classifyGroup(const SetupClassifyJob& job, uint32_t first) {
-    const int32_t* xy = &job.snapped->x;
-    vintx x[3], y[3];
-    for (int k = 0; k < 3; ++k) {
-        const vintx v = vintx::loadu(reinterpret_cast<const int32_t*>(job.vertex[k] + first));
-        x[k] = gather(xy, v + v);
-        y[k] = gather(xy, v + v + vintx(1));
+TESSERA_FORCEINLINE vmaskx anyBit(vintx v, uint32_t bits) { return (v & vintx(int32_t(bits))) != vintx(zero); }
+
+// An edge between two vertices beyond the exactness limit that may cross the view: both
+// ends beyond the limit and not beyond one common side (front_end.cpp says why).
+TESSERA_FORCEINLINE vmaskx farEdgeMayCrossView(vintx a, vintx b) {
+    constexpr uint32_t kSides = kOutRight | kOutLeft | kOutTop | kOutBottom;
+    const vintx both = a & b;
+    return anyBit(both, kOutBeyondLimit) & ~anyBit(both, kSides);
+}
+
+// The kLanes triangles first + lane (lanes at or past `count` read triangle `first` again
+// and are not reported). The rules and their order are the scalar front end's.
+void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) {
+    const vmaskx valid = vintx(step) < vintx(int32_t(count));
+    // The indices are contiguous: plain loads into per-vertex planes, not three gathers
+    // (gathers are what this kernel waits on, and these would head every dependency chain).
+    alignas(64) int32_t index[3][kLanes];
+    const uint32_t* tri = job.indices + size_t(first) * 3;
+    for (int l = 0; l < kLanes; ++l) {
+        const uint32_t* t = uint32_t(l) < count ? tri + 3 * l : tri;
+        for (int k = 0; k < 3; ++k) index[k][l] = int32_t(t[k]);
     }
+    const int32_t* outcodes = reinterpret_cast<const int32_t*>(job.outcode);
+    const int32_t* xy = &job.snapped->x;
+    vintx v[3], o[3], x[3], y[3];
+    for (int k = 0; k < 3; ++k) {
+        v[k] = vintx::load(index[k]);
+        o[k] = gather(outcodes, v[k]);
+        x[k] = gather(xy, v[k] + v[k]);  // (0, 0) where the vertex is unsnappable: unused
+        y[k] = gather(xy, v[k] + v[k] + vintx(1));
+    }
+
+    // Stage 2's rejects that need no setup: a repeated vertex, all three vertices beyond
+    // one frustum plane, an edge beyond the exactness limit that may cross the view.
+    const vmaskx repeated = (v[0] == v[1]) | (v[1] == v[2]) | (v[0] == v[2]);
+    const vmaskx outside = anyBit(o[0] & o[1] & o[2], kRejectMask);
+    const vmaskx refused = farEdgeMayCrossView(o[0], o[1]) | farEdgeMayCrossView(o[1], o[2]) |
+                           farEdgeMayCrossView(o[2], o[0]);
+    const vintx anyOut = o[0] | o[1] | o[2];
+    const vmaskx unsnappable = anyBit(anyOut, kOutUnsnappable);
+    const vmaskx clip = anyBit(anyOut, kClipMask);
+
     const vintx minX = min3(x[0], x[1], x[2]), maxX = max3(x[0], x[1], x[2]);
     const vintx minY = min3(y[0], y[1], y[2]), maxY = max3(y[0], y[1], y[2]);
     // Spans as unsigned: one that wraps past 2^31 stays out of range, as it must.
     const vmaskx inRange = (srl(maxX - minX, kSpanBits) | srl(maxY - minY, kSpanBits)) == vintx(zero);
 
-    // Twice the signed area, exact in int32 within range (snappedArea2 in snap.h).
+    // Facing (facing.h): the sign of twice the signed snapped area, exact in int32 within
+    // range (snappedArea2 in snap.h); negative is a front face unless the node is mirrored.
     const vintx area2 = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+    const vmaskx degenerate = area2 == vintx(zero);
+    const vmaskx ccw = area2 < vintx(zero);
+    const vmaskx back = ~degenerate & (job.mirrored ? ccw : ~ccw);
+    const vmaskx culled = job.cullBackFaces ? back : vmaskx(false);
 
     // Box of pixel centres (x*256 + 128) in [min, max], as setupSnappedTriangle floors it:
     // an arithmetic shift is floor division by 256. Clipped to the viewport.
@@ -66,12 +106,18 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first) {
     const vintx by0 = max((minY + vintx(kSubpixelScale / 2 - 1)) >> kSubpixelBits, vintx(zero));
     const vintx bx1 = min(((maxX - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(job.width));
     const vintx by1 = min(((maxY - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(job.height));
-    const vmaskx empty = (bx1 <= bx0) | (by1 <= by0) | (area2 == vintx(zero));
-    const vintx boxPixels = (bx1 - bx0) * (by1 - by0);  // < 2^10 within range
+    const vmaskx empty = (bx1 <= bx0) | (by1 <= by0);
+    const vintx boxPixels = (bx1 - bx0) * (by1 - by0);  // < 2^15 within range
     const vmaskx small = ~empty & (boxPixels <= vintx(int32_t(kSmallBoxPixels)));
 
+    // The lanes that reach setup in the scalar front end's order: not rejected by stage 2,
+    // snappable, in range, not degenerate or culled, and needing no clipping.
+    const vmaskx early = repeated | outside | refused;
+    const vmaskx scalar = ~early & (unsnappable | ~inRange);
+    const vmaskx faced = ~early & ~scalar;  // facing decided here
+    const vmaskx toSetup = faced & ~degenerate & ~culled & ~clip;
+
     // Clockwise order, as setup orders the edges: swap 1 and 2 where the area is negative.
-    const vmaskx ccw = area2 < vintx(zero);
     const vintx x1 = select(ccw, x[2], x[1]), y1 = select(ccw, y[2], y[1]);
     const vintx x2 = select(ccw, x[1], x[2]), y2 = select(ccw, y[1], y[2]);
     const EdgeLanes e0 = makeEdge(x[0], y[0], x1, y1);
@@ -83,9 +129,9 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first) {
     vintx px = (bx0 << kSubpixelBits) + vintx(kSubpixelScale / 2);
     vintx py = (by0 << kSubpixelBits) + vintx(kSubpixelScale / 2);
     const vintx rowStartFx = px, rowEndFx = bx1 << kSubpixelBits;
-    const vmaskx active = inRange & small;
+    const vmaskx walk = toSetup & small;
     for (int32_t i = 0; i < int32_t(kSmallBoxPixels); ++i) {
-        const vmaskx live = active & (vintx(i) < boxPixels);
+        const vmaskx live = walk & ~covered & (vintx(i) < boxPixels);
         if (none(live)) break;
         // Inside means no edge value is negative: OR keeps any sign bit.
         const vintx e = edgeAt(e0, px, py) | edgeAt(e1, px, py) | edgeAt(e2, px, py);
@@ -96,22 +142,148 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first) {
         py = select(wrap, py + vintx(kSubpixelScale), py);
     }
 
-    // Decided lanes: an empty box or zero area (dropped without a count), or a small box
-    // with no covered centre. Everything else is set up by the scalar path.
-    const uint32_t dropEmpty = movemask(inRange & empty);
-    const uint32_t dropNoCentre = movemask(active & ~covered);
-    for (int l = 0; l < kLanes; ++l) {
-        const uint32_t bit = 1u << l;
-        job.verdict[first + uint32_t(l)] = uint8_t((dropEmpty & bit) != 0      ? SetupVerdict::DropEmpty
-                                                   : (dropNoCentre & bit) != 0 ? SetupVerdict::DropNoCentre
-                                                                               : SetupVerdict::Setup);
+    // The survivors in lane order; the counted drops. The masks are disjoint but for the
+    // refused lanes, which a repeated vertex or a trivial reject (stage 2's earlier rules)
+    // turn into uncounted drops.
+    const vmaskx toScalar = scalar | (faced & ~degenerate & ~culled & clip);
+    const vmaskx keep = valid & (toScalar | (toSetup & ~empty & ~(walk & ~covered)));
+    const uint32_t scalarBits = movemask(toScalar);
+    SetupClassifyResult& r = *job.result;
+    for (uint32_t bits = movemask(keep); bits != 0; bits &= bits - 1) {
+        const int l = __builtin_ctz(bits);
+        job.survivor[r.survivors++] = (first + uint32_t(l)) | ((scalarBits >> l) & 1u ? kSurvivorScalar : 0u);
     }
+    r.refused += uint32_t(popcount(valid & refused & ~repeated & ~outside));
+    r.culledBack += uint32_t(popcount(valid & faced & ~degenerate & culled));
+    r.noCentre += uint32_t(popcount(valid & walk & ~covered));
 }
 
 }  // namespace
 
 void classifySetup(const SetupClassifyJob& job) {
-    for (uint32_t first = 0; first < job.count; first += uint32_t(kLanes)) classifyGroup(job, first);
+    *job.result = SetupClassifyResult{};
+    for (uint32_t done = 0; done < job.count; done += uint32_t(kLanes))
+        classifyGroup(job, job.first + done, job.count - done);
+}
+
+namespace {
+
+// glm's cross and dot, operation for operation (no FMA: -ffp-contract=off), so the bits are
+// those of depthPlaneOf's glm expressions (triangle_setup.cpp).
+struct dvec3x {
+    vdoublex x, y, z;
+};
+TESSERA_FORCEINLINE dvec3x crossGlm(const dvec3x& a, const dvec3x& b) {
+    return {a.y * b.z - b.y * a.z, a.z * b.x - b.z * a.x, a.x * b.y - b.x * a.y};
+}
+TESSERA_FORCEINLINE vdoublex dotGlm(const dvec3x& a, const dvec3x& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+TESSERA_FORCEINLINE vmaskx finite(vdoublex v) { return abs(v) < vdoublex(__builtin_inf()); }
+
+// The records of the kLanes triangles job.triangles[first + lane] (lanes at or past `count`
+// repeat the first), appended at out[written]: setupSnappedTriangle's edges and box and
+// depthPlaneOf's plane with the front end's key bounds, bit for bit; an edge-on plane drops
+// the triangle, as the scalar front end does.
+void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint32_t& written) {
+    const vintx lane(step);
+    const vmaskx valid = lane < vintx(int32_t(count));
+    alignas(64) int32_t triBuf[kLanes];
+    for (int l = 0; l < kLanes; ++l)
+        triBuf[l] = int32_t(job.triangles[first + (uint32_t(l) < count ? uint32_t(l) : 0u)]);
+    const vintx tri = vintx::load(triBuf);
+    const vintx tri3 = tri * vintx(3);
+    const int32_t* indices = reinterpret_cast<const int32_t*>(job.indices);
+    const int32_t* xy = &job.snapped->x;
+    vintx x[3], y[3];
+    dvec3x r[3];  // (x, y, w) of each clip-space vertex, in double
+    vdoublex z[3] = {vdoublex(0.0), vdoublex(0.0), vdoublex(0.0)};  // orthographic only
+    for (int k = 0; k < 3; ++k) {
+        const vintx v = gather(indices, tri3 + vintx(k));
+        x[k] = gather(xy, v + v);
+        y[k] = gather(xy, v + v + vintx(1));
+        const vintx c = v << 2;
+        r[k] = {toDouble(gather(job.clip, c)), toDouble(gather(job.clip, c + vintx(1))),
+                toDouble(gather(job.clip, c + vintx(3)))};
+        if (!job.perspective) z[k] = toDouble(gather(job.clip, c + vintx(2)));
+    }
+
+    // Edges of the clockwise order (swap 1 and 2 where the snapped area is negative), as
+    // makeEdge builds them: a, b and the top-left bias here, c from them in int64 below.
+    const vintx area2 = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+    const vmaskx ccw = area2 < vintx(zero);
+    const vintx ex[3] = {x[0], select(ccw, x[2], x[1]), select(ccw, x[1], x[2])};
+    const vintx ey[3] = {y[0], select(ccw, y[2], y[1]), select(ccw, y[1], y[2])};
+    alignas(64) int32_t edgeA[3][kLanes], edgeB[3][kLanes], edgeX[3][kLanes], edgeY[3][kLanes], bias[3][kLanes];
+    for (int k = 0; k < 3; ++k) {
+        const vintx ax = ex[k], ay = ey[k], bx = ex[(k + 1) % 3], by = ey[(k + 1) % 3];
+        const vmaskx topOrLeft = ((ay == by) & (bx > ax)) | (by < ay);
+        store(edgeA[k], ay - by);
+        store(edgeB[k], bx - ax);
+        store(edgeX[k], ax);
+        store(edgeY[k], ay);
+        store(bias[k], select(topOrLeft, vintx(zero), vintx(1)));
+    }
+    // Box of pixel centres, as the classifier and setupSnappedTriangle floor it.
+    const vintx minX = min(min(x[0], x[1]), x[2]), maxX = max(max(x[0], x[1]), x[2]);
+    const vintx minY = min(min(y[0], y[1]), y[2]), maxY = max(max(y[0], y[1]), y[2]);
+    alignas(64) int32_t box[4][kLanes];
+    store(box[0], max((minX + vintx(kSubpixelScale / 2 - 1)) >> kSubpixelBits, vintx(zero)));
+    store(box[1], max((minY + vintx(kSubpixelScale / 2 - 1)) >> kSubpixelBits, vintx(zero)));
+    store(box[2], min(((maxX - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(job.width)));
+    store(box[3], min(((maxY - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(job.height)));
+
+    // depthPlaneOf: Cramer's rule over the rows (x_i, y_i, w_i), in glm's operation order.
+    const vdoublex det = dotGlm(r[0], crossGlm(r[1], r[2]));
+    const dvec3x colX{r[0].x, r[1].x, r[2].x}, colY{r[0].y, r[1].y, r[2].y}, colW{r[0].z, r[1].z, r[2].z};
+    vdoublex a, b, c;
+    if (job.perspective) {
+        const dvec3x yw = crossGlm(colY, colW);
+        a = (yw.x + yw.y + yw.z) / det;
+        b = dotGlm(colX, dvec3x{colW.z - colW.y, colW.x - colW.z, colW.y - colW.x}) / det;
+        c = dotGlm(colX, dvec3x{colY.y - colY.z, colY.z - colY.x, colY.x - colY.y}) / det;
+    } else {
+        // -z as a negation (times -1 is exact and keeps the sign of a zero).
+        const vdoublex minus(-1.0);
+        const dvec3x rhs{z[0] * minus, z[1] * minus, z[2] * minus};
+        a = dotGlm(rhs, crossGlm(colY, colW)) / det;
+        b = dotGlm(colX, crossGlm(rhs, colW)) / det;
+        c = dotGlm(colX, crossGlm(colY, rhs)) / det;
+    }
+    const vdoublex kx = vdoublex(2.0) * a / vdoublex(double(job.width));
+    const vdoublex ky = vdoublex(-2.0) * b / vdoublex(double(job.height));
+    const vdoublex k0 = c - a + b;
+    const vmaskx ok = valid & (abs(det) > vdoublex(0.0)) & finite(det) & finite(kx) & finite(ky) & finite(k0);
+    // The key bounds: std::min and std::max over (k0, k1, k2), the first extreme winning,
+    // which is what minpd(next, current) and maxpd(next, current) pick.
+    vdoublex key[3];
+    for (int k = 0; k < 3; ++k) key[k] = job.perspective ? vdoublex(1.0) / r[k].z : z[k] * vdoublex(-1.0);
+    alignas(64) double plane[5][kLanes];
+    storeu(plane[0], k0);
+    storeu(plane[1], kx);
+    storeu(plane[2], ky);
+    storeu(plane[3], min(key[2], min(key[1], key[0])));
+    storeu(plane[4], max(key[2], max(key[1], key[0])));
+
+    for (uint32_t bits = movemask(ok); bits != 0; bits &= bits - 1) {
+        const int l = __builtin_ctz(bits);
+        SetupTriangle& t = job.out[written++];
+        for (int k = 0; k < 3; ++k) {
+            const int64_t ea = edgeA[k][l], eb = edgeB[k][l];
+            t.edge[k] = {ea, eb, -(ea * edgeX[k][l] + eb * edgeY[k][l]) - bias[k][l]};
+        }
+        t.bbox = {box[0][l], box[1][l], box[2][l], box[3][l]};
+        t.depth = {plane[0][l], plane[1][l], plane[2][l], plane[3][l], plane[4][l]};
+        t.instId = job.instId;
+        t.primId = uint32_t(triBuf[l]);
+    }
+}
+
+}  // namespace
+
+uint32_t setupRecords(const SetupRecordsJob& job) {
+    uint32_t written = 0;
+    for (uint32_t done = 0; done < job.count; done += uint32_t(kLanes))
+        setupGroup(job, done, job.count - done, written);
+    return written;
 }
 
 }  // namespace tessera::TESSERA_ISA_NS

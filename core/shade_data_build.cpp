@@ -148,8 +148,10 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
             if (copyStatic)
                 std::copy(prim.indices.begin() + ptrdiff_t(t0 * 3), prim.indices.begin() + ptrdiff_t(t1 * 3),
                           data.indices.begin() + ptrdiff_t(sd.indexBase + t0 * 3));
+            // Single-sided draws have no facing table: their entries are never read (0).
             if (anyDoubleSided)
-                for (size_t t = t0; t < t1; ++t) data.facing[sd.triangleBase + t] = g.facing[d][t];
+                for (size_t t = t0; t < t1; ++t)
+                    data.facing[sd.triangleBase + t] = g.facing[d].empty() ? 0 : g.facing[d][t];
         });
     }
     data.staticFor = &scene;

@@ -11,7 +11,6 @@
 
 #include "core/clip.h"
 #include "core/facing.h"
-#include "core/snap.h"
 
 namespace tessera {
 
@@ -112,7 +111,7 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         g.normalWorld[d].resize(prim.normals.size());
         g.snapped[d].resize(prim.positions.size());
         g.outcode[d].resize(prim.positions.size());
-        g.facing[d].resize(prim.triangleCount());
+        g.facing[d].resize(scene.materialOf(draw).doubleSided ? prim.triangleCount() : 0);
     }
 
     // Vertices: the transform kernel (positions, outcodes, snapping), then normals, per range.
@@ -145,29 +144,21 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         kernel.transformPositions(job);
     });
 
-    // Triangles: the facing of every one, shared by culling (front end) and shading: the
-    // snapped area where all three vertices snap, else facing.h's homogeneous rule.
-    const std::vector<Range> triangleRanges = rangesOf(scene, true);
+    // Triangles of double-sided draws: their facing, which shading reads to turn a back
+    // face's normal. Culling needs no table: the front end's classifier (setup_isa.cpp)
+    // decides the facing of most triangles in its vector lanes, the rest by vertexFacing.
+    std::vector<Range> triangleRanges;
+    for (const Range& r : rangesOf(scene, true))
+        if (scene.materialOf(scene.draws[r.draw]).doubleSided) triangleRanges.push_back(r);
     parallelFor(size_t(0), triangleRanges.size(), [&](size_t r) {
         const Range& range = triangleRanges[r];
         const size_t d = range.draw;
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
-        const std::vector<glm::vec4>& out = g.posClip[d];
-        const std::vector<SubpixelXY>& snapped = g.snapped[d];
-        const std::vector<uint32_t>& outcode = g.outcode[d];
         std::vector<uint8_t>& facing = g.facing[d];
-        for (size_t tri = range.begin; tri < range.end; ++tri) {
-            const uint32_t* idx = &prim.indices[tri * 3];
-            if (!((outcode[idx[0]] | outcode[idx[1]] | outcode[idx[2]]) & kOutUnsnappable)) {
-                const int64_t area2 = snappedArea2(snapped[idx[0]], snapped[idx[1]], snapped[idx[2]]);
-                const bool front = (area2 < 0) != draw.mirrored;
-                facing[tri] = uint8_t(area2 == 0 ? Facing::Degenerate : front ? Facing::Front : Facing::Back);
-            } else {
-                facing[tri] = uint8_t(triangleFacing(out[idx[0]], out[idx[1]], out[idx[2]], camera.width,
-                                                     camera.height, draw.mirrored));
-            }
-        }
+        for (size_t tri = range.begin; tri < range.end; ++tri)
+            facing[tri] = uint8_t(vertexFacing(&prim.indices[tri * 3], g.posClip[d].data(), g.snapped[d].data(),
+                                               g.outcode[d].data(), camera.width, camera.height, draw.mirrored));
     });
 }
 

@@ -44,7 +44,8 @@ struct FrameGeometry {
     // Shading inputs per vertex, computed once per frame instead of once per pixel:
     std::vector<std::vector<glm::vec3>> posEye;     // world position minus the eye
     std::vector<std::vector<glm::vec3>> normalWorld;  // unit world normal; (0,0,0) = unusable
-    std::vector<std::vector<uint8_t>> facing;       // per triangle, a Facing (facing.h)
+    std::vector<std::vector<uint8_t>> facing;       // per triangle of a double-sided draw
+                                                    // (else empty), a Facing (facing.h)
     // Per vertex, for the front end: snapped window position (valid when the outcode has
     // no kOutUnsnappable bit) and the clip outcode (clip.h).
     std::vector<std::vector<SubpixelXY>> snapped;
