@@ -22,7 +22,7 @@ inline constexpr uint32_t kChunkTriangles = 4096;
 
 struct Chunk {
     uint32_t draw = 0, first = 0, count = 0;
-    std::vector<SetupTriangle>& out;
+    SetupRecords& out;
     FrontEndStats stats;
 };
 
@@ -128,9 +128,9 @@ private:
     // Stage 3 of `count` unclipped triangles the classifier kept, by the records kernel,
     // straight into the chunk's array.
     void setupRun(const uint32_t* triangles, uint32_t count) {
-        std::vector<SetupTriangle>& out = chunk_.out;
+        SetupRecords& out = chunk_.out;
         const size_t base = out.size();
-        out.resize(base + count);
+        out.resize(base + count);  // unwritten (front_end.h): the kernel writes them
         SetupRecordsJob job;
         job.indices = prim_.indices.data();
         job.triangles = triangles;

@@ -6,6 +6,9 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <new>
+#include <utility>
 #include <vector>
 
 #include "core/binner.h"
@@ -28,10 +31,30 @@ struct FrontEndStats {
     uint64_t binEntries = 0;       // (bin, triangle) pairs
 };
 
+/// An allocator whose resize() leaves new elements unwritten instead of zeroing them: the
+/// setup kernels write every field of each record they append, and zeroing 136-byte records
+/// first cost 4% of a 1M-triangle frame (perf, MetalRoughSpheresNoTextures, 1 thread).
+/// SetupTriangle is an aggregate, so storage can hold one without a constructor call.
+template <class T>
+struct UnwrittenAllocator : std::allocator<T> {
+    UnwrittenAllocator() = default;
+    template <class U>
+    UnwrittenAllocator(const UnwrittenAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U*) noexcept {}
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+/// One chunk's set-up triangles, in submission order.
+using SetupRecords = std::vector<SetupTriangle, UnwrittenAllocator<SetupTriangle>>;
+
 /// What the front end keeps between frames: the set-up triangles, one array per chunk (the
 /// bins point into them, so they are never copied), and the per-chunk bin lists.
 struct FrontEndScratch {
-    std::vector<std::vector<SetupTriangle>> setup;  // per chunk
+    std::vector<SetupRecords> setup;  // per chunk
     std::vector<ThreadBinLists> bins;               // per chunk
 };
 
