@@ -110,6 +110,9 @@ TESSERA_FORCEINLINE bool coverageSimd(const SetupTriangle& t, int tx, int ty, co
 // buffer is bit-identical; the tile machinery would evaluate whole 8x8 tiles for them.
 constexpr int kSmallAreaPixels = 4;
 
+// How many triangles ahead rasterBin prefetches their records.
+constexpr uint32_t kPrefetchAhead = 8;
+
 TESSERA_FORCEINLINE void smallTriangle(const RasterBinJob& job, const SetupTriangle& t, const RectPx& area,
                                        int tilesX) {
     const RectPx& bin = job.binRect;
@@ -143,6 +146,14 @@ void rasterBin(const RasterBinJob& job) {
     const GroupOffsets o = makeOffsets();
 
     for (uint32_t n = 0; n < job.triangleCount; ++n) {
+        // The records were written by the front end long before (a dense frame's are tens of
+        // MB): fetch a few ahead, all three cache lines of each (136 bytes).
+        if (n + kPrefetchAhead < job.triangleCount) {
+            const char* ahead = reinterpret_cast<const char*>(job.triangles[n + kPrefetchAhead]);
+            __builtin_prefetch(ahead);
+            __builtin_prefetch(ahead + 64);
+            __builtin_prefetch(ahead + sizeof(SetupTriangle) - 1);
+        }
         const SetupTriangle& t = *job.triangles[n];
         // The part of the bin the triangle's box covers, tile by tile.
         const RectPx area{t.bbox.x0 > bin.x0 ? t.bbox.x0 : bin.x0, t.bbox.y0 > bin.y0 ? t.bbox.y0 : bin.y0,
