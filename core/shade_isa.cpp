@@ -350,6 +350,19 @@ TESSERA_FORCEINLINE void storeInterleaved3(float* p, const float* a, const float
     }
 }
 
+// Prefetches the index triples of the kLanes pixels at inst/prim (VB entries).
+TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
+    int l = 0;
+    while (l < kLanes && inst[l] == kNoId) ++l;
+    if (l == kLanes || inst[l] >= f.instanceCount || f.drawOfInstance[inst[l]] == kNoId) return;
+    // Addresses as integers: a lane of another draw may point past the array, which is
+    // harmless for a prefetch but not for pointer arithmetic.
+    const uintptr_t indices = reinterpret_cast<uintptr_t>(f.indices + f.draws[f.drawOfInstance[inst[l]]].indexBase);
+    for (; l < kLanes; ++l)
+        if (inst[l] != kNoId)
+            __builtin_prefetch(reinterpret_cast<const void*>(indices + uintptr_t(prim[l]) * 3 * sizeof(uint32_t)));
+}
+
 // A vector of a frame target: streamed (p vector-aligned) or stored normally.
 TESSERA_FORCEINLINE void storeTarget(float* p, vfloatx v, bool nonTemporal) {
     if (nonTemporal)
@@ -379,6 +392,10 @@ void shadeBinT(const ShadeBinJob& job) {
         for (int x0 = job.x0; x0 < job.x1; x0 += kLanes) {
             const int n = job.x1 - x0 < kLanes ? job.x1 - x0 : kLanes;
             const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
+            // A dense mesh's pixels each show another triangle, whose indices are a cache
+            // miss: fetch those of the next group's lanes now (through the first covered
+            // lane's draw; a wrong guess costs a useless fetch, nothing more).
+            if (x0 + 2 * kLanes <= job.x1) prefetchIndices(f, job.instId + row + kLanes, job.primId + row + kLanes);
             const bool full = n == kLanes;
             alignas(64) int32_t instBuf[kLanes], primBuf[kLanes];
             if (full) {  // ids straight from the VB; a partial group pads with background
