@@ -59,19 +59,27 @@ TESSERA_FORCEINLINE vmaskx farEdgeMayCrossView(vintx a, vintx b) {
 // and are not reported). The rules and their order are the scalar front end's.
 void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) {
     const vmaskx valid = vintx(step) < vintx(int32_t(count));
-    // The indices are contiguous: plain loads into per-vertex planes, not three gathers
-    // (gathers are what this kernel waits on, and these would head every dependency chain).
-    alignas(64) int32_t index[3][kLanes];
+    // The indices are contiguous: plain loads and shuffles, not three gathers (gathers are
+    // what this kernel waits on, and these would head every dependency chain). The draw's
+    // last, partial vector goes lane by lane, never reading past the index list.
     const uint32_t* tri = job.indices + size_t(first) * 3;
-    for (int l = 0; l < kLanes; ++l) {
-        const uint32_t* t = uint32_t(l) < count ? tri + 3 * l : tri;
-        for (int k = 0; k < 3; ++k) index[k][l] = int32_t(t[k]);
+    vintx v[3];
+    if (count >= uint32_t(kLanes)) {
+        vfloatx f[3];
+        loadDeinterleave3(reinterpret_cast<const float*>(tri), f[0], f[1], f[2]);
+        for (int k = 0; k < 3; ++k) v[k] = asInt(f[k]);
+    } else {
+        alignas(64) int32_t index[3][kLanes];
+        for (int l = 0; l < kLanes; ++l) {
+            const uint32_t* t = uint32_t(l) < count ? tri + 3 * l : tri;
+            for (int k = 0; k < 3; ++k) index[k][l] = int32_t(t[k]);
+        }
+        for (int k = 0; k < 3; ++k) v[k] = vintx::load(index[k]);
     }
     const int32_t* outcodes = reinterpret_cast<const int32_t*>(job.outcode);
     const int32_t* xy = &job.snapped->x;
-    vintx v[3], o[3], x[3], y[3];
+    vintx o[3], x[3], y[3];
     for (int k = 0; k < 3; ++k) {
-        v[k] = vintx::load(index[k]);
         o[k] = gather(outcodes, v[k]);
         x[k] = gather(xy, v[k] + v[k]);  // (0, 0) where the vertex is unsnappable: unused
         y[k] = gather(xy, v[k] + v[k] + vintx(1));

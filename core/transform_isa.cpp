@@ -60,12 +60,11 @@ TESSERA_FORCEINLINE void normalOne(const TransformJob& job, size_t i) {
 void transformNormals(const TransformJob& job) {
     vdoublex m[9];
     for (int k = 0; k < 9; ++k) m[k] = vdoublex(job.normalToWorld[k]);
-    const vintx lane3 = vintx(step) * vintx(3);
     size_t i = 0;
     for (; i + size_t(kLanes) <= job.normalCount; i += size_t(kLanes)) {
-        const float* p = job.normals + i * 3;
-        const vdoublex x = toDouble(gather(p, lane3)), y = toDouble(gather(p, lane3 + vintx(1))),
-                       z = toDouble(gather(p, lane3 + vintx(2)));
+        vfloatx fx, fy, fz;
+        loadDeinterleave3(job.normals + i * 3, fx, fy, fz);
+        const vdoublex x = toDouble(fx), y = toDouble(fy), z = toDouble(fz);
         vdoublex n[3];
         for (int r = 0; r < 3; ++r) n[r] = m[r] * x + m[3 + r] * y + m[6 + r] * z;
         const vdoublex len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
@@ -122,11 +121,10 @@ void transformPositions(const TransformJob& job) {
         m[k] = vdoublex(job.objectToClip[k]);
         e[k] = vfloatx(job.objectToEye[k]);
     }
-    const vintx lane3 = vintx(step) * vintx(3);
     size_t i = 0;
     for (; i + size_t(kLanes) <= job.count; i += size_t(kLanes)) {
-        const float* p = job.positions + i * 3;
-        const vfloatx x = gather(p, lane3), y = gather(p, lane3 + vintx(1)), z = gather(p, lane3 + vintx(2));
+        vfloatx x, y, z;
+        loadDeinterleave3(job.positions + i * 3, x, y, z);
         const vdoublex dx = toDouble(x), dy = toDouble(y), dz = toDouble(z);
         vfloatx cl[4];
         for (int r = 0; r < 4; ++r)
@@ -134,19 +132,17 @@ void transformPositions(const TransformJob& job) {
         vintx code, sx, sy;
         classifyAndSnap(job, cl[0], cl[1], cl[2], cl[3], code, sx, sy);
         storeu(reinterpret_cast<int32_t*>(job.outcode + i), code);
-        alignas(64) float clip[4][kLanes], eye[3][kLanes];
+        storeInterleaved4(job.clip + i * 4, cl[0], cl[1], cl[2], cl[3]);
+        alignas(64) float eye[3][kLanes];
         alignas(64) int32_t snapX[kLanes], snapY[kLanes];
-        for (int r = 0; r < 4; ++r) storeu(clip[r], cl[r]);
         for (int r = 0; r < 3; ++r)
             storeu(eye[r], (e[r] * x + e[4 + r] * y) + (e[8 + r] * z + e[12 + r] * vfloatx(1.0f)));
         storeu(snapX, sx);
         storeu(snapY, sy);
         // Back to the AoS layouts the rest of the pipeline reads.
-        float* c = job.clip + i * 4;
         float* q = job.eye + i * 3;
         int32_t* s = job.snapped + i * 2;
         for (int l = 0; l < kLanes; ++l) {
-            for (int r = 0; r < 4; ++r) c[l * 4 + r] = clip[r][l];
             for (int r = 0; r < 3; ++r) q[l * 3 + r] = eye[r][l];
             s[l * 2] = snapX[l];
             s[l * 2 + 1] = snapY[l];

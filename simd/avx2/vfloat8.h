@@ -66,6 +66,22 @@ TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat8 a, vfloat8 b, vfloa
                          _mm256_permute2f128_ps(u0, u1, 0x31), _mm256_permute2f128_ps(u2, u3, 0x31)};
     for (int i = 0; i < 4; ++i) nonTemporal ? _mm256_stream_ps(p + 8 * i, r[i]) : _mm256_storeu_ps(p + 8 * i, r[i]);
 }
+/// a[i], b[i], c[i] = p[3i], p[3i + 1], p[3i + 2] for every lane i: 3 * kLanes packed floats
+/// (xyz triples) loaded as three planes, no alignment needed. Plain loads and shuffles on SIMD
+/// ISAs, where a gather of the same floats costs far more. Moves bits only, so it serves
+/// integer triples too (through asInt).
+TESSERA_FORCEINLINE void loadDeinterleave3(const float* p, vfloat8& a, vfloat8& b, vfloat8& c) {
+    const __m256 v0 = _mm256_loadu_ps(p), v1 = _mm256_loadu_ps(p + 8), v2 = _mm256_loadu_ps(p + 16);
+    // Element e of plane k is p[3e + k]. Blending slot s from v[(s - k) mod 3] puts every
+    // wanted float in some slot (p[3e + k] sits in slot (3e + k) mod 8 of v[(3e + k) / 8]);
+    // one permute then orders the slots by lane.
+    const __m256 ta = _mm256_blend_ps(_mm256_blend_ps(v0, v1, 0x92), v2, 0x24);
+    const __m256 tb = _mm256_blend_ps(_mm256_blend_ps(v0, v1, 0x24), v2, 0x49);
+    const __m256 tc = _mm256_blend_ps(_mm256_blend_ps(v0, v1, 0x49), v2, 0x92);
+    a.v = _mm256_permutevar8x32_ps(ta, _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+    b.v = _mm256_permutevar8x32_ps(tb, _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6));
+    c.v = _mm256_permutevar8x32_ps(tc, _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+}
 /// Writes only the lanes set in `m`; the others are neither written nor fault (vmaskmovps).
 TESSERA_FORCEINLINE void store(vmask8 m, float* p, vfloat8 a) {
     _mm256_maskstore_ps(p, m.asInt(), a.v);

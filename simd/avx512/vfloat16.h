@@ -68,6 +68,27 @@ TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat16 a, vfloat16 b, vfl
                          _mm512_shuffle_f32x4(v2, v3, 0x88), _mm512_shuffle_f32x4(v2, v3, 0xDD)};
     for (int i = 0; i < 4; ++i) nonTemporal ? _mm512_stream_ps(p + 16 * i, r[i]) : _mm512_storeu_ps(p + 16 * i, r[i]);
 }
+/// a[i], b[i], c[i] = p[3i], p[3i + 1], p[3i + 2] for every lane i: 3 * kLanes packed floats
+/// (xyz triples) loaded as three planes, no alignment needed. Plain loads and shuffles on SIMD
+/// ISAs, where a gather of the same floats costs far more. Moves bits only, so it serves
+/// integer triples too (through asInt).
+TESSERA_FORCEINLINE void loadDeinterleave3(const float* p, vfloat16& a, vfloat16& b, vfloat16& c) {
+    const __m512 v0 = _mm512_loadu_ps(p), v1 = _mm512_loadu_ps(p + 16), v2 = _mm512_loadu_ps(p + 32);
+    // Plane k's lane e is p[3e + k]: picked from v0:v1 where 3e + k < 32, then from v2.
+    alignas(64) static constexpr int32_t kAFrom01[16] = {0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 0, 0, 0, 0, 0};
+    alignas(64) static constexpr int32_t kAWith2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 17, 20, 23, 26, 29};
+    alignas(64) static constexpr int32_t kBFrom01[16] = {1, 4, 7, 10, 13, 16, 19, 22, 25, 28, 31, 0, 0, 0, 0, 0};
+    alignas(64) static constexpr int32_t kBWith2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 18, 21, 24, 27, 30};
+    alignas(64) static constexpr int32_t kCFrom01[16] = {2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 0, 0, 0, 0, 0, 0};
+    alignas(64) static constexpr int32_t kCWith2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 19, 22, 25, 28, 31};
+    auto plane = [&](const int32_t* from01, const int32_t* with2) {
+        const __m512 t = _mm512_permutex2var_ps(v0, _mm512_load_si512(from01), v1);
+        return _mm512_permutex2var_ps(t, _mm512_load_si512(with2), v2);
+    };
+    a.v = plane(kAFrom01, kAWith2);
+    b.v = plane(kBFrom01, kBWith2);
+    c.v = plane(kCFrom01, kCWith2);
+}
 /// Writes only the lanes set in `m`; the others are neither written nor fault.
 TESSERA_FORCEINLINE void store(vmask16 m, float* p, vfloat16 a) {
     _mm512_mask_storeu_ps(p, m.v, a.v);

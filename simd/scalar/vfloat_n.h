@@ -72,6 +72,17 @@ struct vfloat_n {
             p[4 * i + 3] = d.v[i];
         }
     }
+    /// a[i], b[i], c[i] = p[3i], p[3i + 1], p[3i + 2] for every lane i: 3 * kLanes packed floats
+    /// (xyz triples) loaded as three planes, no alignment needed. Plain loads and shuffles on SIMD
+    /// ISAs, where a gather of the same floats costs far more. Moves bits only, so it serves
+    /// integer triples too (through asInt).
+    friend TESSERA_FORCEINLINE void loadDeinterleave3(const float* p, vfloat_n& a, vfloat_n& b, vfloat_n& c) {
+        for (int i = 0; i < N; ++i) {
+            a.v[i] = p[3 * i];
+            b.v[i] = p[3 * i + 1];
+            c.v[i] = p[3 * i + 2];
+        }
+    }
     /// Writes only the lanes set in `m`; the others are neither read nor written.
     friend TESSERA_FORCEINLINE void store(vmask_n<N> m, float* p, vfloat_n a) {
         for (int i = 0; i < N; ++i)

@@ -61,6 +61,18 @@ TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat4 a, vfloat4 b, vfloa
     const __m128 r[4] = {r0, r1, r2, r3};
     for (int i = 0; i < 4; ++i) nonTemporal ? _mm_stream_ps(p + 4 * i, r[i]) : _mm_storeu_ps(p + 4 * i, r[i]);
 }
+/// a[i], b[i], c[i] = p[3i], p[3i + 1], p[3i + 2] for every lane i: 3 * kLanes packed floats
+/// (xyz triples) loaded as three planes, no alignment needed. Plain loads and shuffles on SIMD
+/// ISAs, where a gather of the same floats costs far more. Moves bits only, so it serves
+/// integer triples too (through asInt).
+TESSERA_FORCEINLINE void loadDeinterleave3(const float* p, vfloat4& a, vfloat4& b, vfloat4& c) {
+    const __m128 v0 = _mm_loadu_ps(p), v1 = _mm_loadu_ps(p + 4), v2 = _mm_loadu_ps(p + 8);
+    // a = p0 p3 p6 p9 = v0[0] v0[3] v1[2] v2[1]; b = v0[1] v1[0] v1[3] v2[2]; c = v0[2] v1[1] v2[0] v2[3].
+    a.v = _mm_shuffle_ps(v0, _mm_shuffle_ps(v1, v2, _MM_SHUFFLE(1, 1, 2, 2)), _MM_SHUFFLE(2, 0, 3, 0));
+    b.v = _mm_shuffle_ps(_mm_shuffle_ps(v0, v1, _MM_SHUFFLE(0, 0, 1, 1)), _mm_shuffle_ps(v1, v2, _MM_SHUFFLE(2, 2, 3, 3)),
+                         _MM_SHUFFLE(2, 0, 2, 0));
+    c.v = _mm_shuffle_ps(_mm_shuffle_ps(v0, v1, _MM_SHUFFLE(1, 1, 2, 2)), v2, _MM_SHUFFLE(3, 0, 2, 0));
+}
 /// Writes only the lanes set in `m`; the others are neither read nor written (emulated).
 TESSERA_FORCEINLINE void store(vmask4 m, float* p, vfloat4 a) {
     alignas(16) float lanes[4];

@@ -70,6 +70,33 @@ TESSERA_ISA_TEST(VFloat, StoreInterleaved4) {
     }
 }
 
+TESSERA_ISA_TEST(VFloat, LoadDeinterleave3) {
+    // Every float of 3 * kLanes distinct bit patterns (NaNs and denormals among them) lands in
+    // its plane and lane, and nothing outside the triples is read into a lane.
+    const Inputs& in = inputs();
+    for (size_t i = 0; i + 3 * kLanes + 1 < kInputs; i += 3) {
+        vfloatx a, b, c;
+        loadDeinterleave3(&in.fa[i + 1], a, b, c);
+        for (int l = 0; l < kLanes; ++l) {
+            const size_t k = i + 1 + 3 * size_t(l);
+            ASSERT_EQ(bitsOf(a[l]), bitsOf(in.fa[k])) << "lane " << l;
+            ASSERT_EQ(bitsOf(b[l]), bitsOf(in.fa[k + 1])) << "lane " << l;
+            ASSERT_EQ(bitsOf(c[l]), bitsOf(in.fa[k + 2])) << "lane " << l;
+        }
+    }
+    // Integer triples through asInt: bit patterns, not values.
+    std::array<int32_t, 3 * kLanes> ints;
+    for (size_t k = 0; k < ints.size(); ++k) ints[k] = int32_t(0x7F800001u + uint32_t(k) * 0x01010101u);
+    vfloatx a, b, c;
+    loadDeinterleave3(reinterpret_cast<const float*>(ints.data()), a, b, c);
+    const vintx ia = asInt(a), ib = asInt(b), ic = asInt(c);
+    for (int l = 0; l < kLanes; ++l) {
+        EXPECT_EQ(ia[l], ints[3 * size_t(l)]);
+        EXPECT_EQ(ib[l], ints[3 * size_t(l) + 1]);
+        EXPECT_EQ(ic[l], ints[3 * size_t(l) + 2]);
+    }
+}
+
 TESSERA_ISA_TEST(VFloat, Gather) {
     expectSameAsScalar("gather", [](auto t, size_t i) {
         return gather(inputs().floatTable, t.gatherIdx(i));
