@@ -13,6 +13,7 @@
 
 #include "core/kernels.h"
 #include "simd/simd.h"
+#include "simd/stream.h"
 
 namespace tessera::TESSERA_ISA_NS {
 namespace {
@@ -132,6 +133,15 @@ TESSERA_FORCEINLINE void smallTriangle(const RasterBinJob& job, const SetupTrian
         }
 }
 
+// dst[0, n) = src[0, n), 32-bit words: streamed by whole vectors where dst is vector-aligned,
+// else (and for the tail) ordinary stores.
+TESSERA_FORCEINLINE void streamRow(float* dst, const float* src, int n) {
+    int i = 0;
+    if ((reinterpret_cast<uintptr_t>(dst) & (sizeof(float) * kLanes - 1)) == 0)
+        for (; i + kLanes <= n; i += kLanes) stream(dst + i, vfloatx::load(src + i));
+    for (; i < n; ++i) dst[i] = src[i];
+}
+
 void rasterBin(const RasterBinJob& job) {
     const RectPx& bin = job.binRect;
     const int tilesX = (bin.x1 - bin.x0 + kTileSize - 1) / kTileSize;
@@ -202,9 +212,13 @@ void rasterBin(const RasterBinJob& job) {
         }
     }
 
-    // Copy out: each tile row is 8 contiguous pixels of one image row. Full rows (all but
-    // the image's right edge) as fixed-size copies the compiler inlines into a few vector
-    // moves; a variable size would be a library call per row and layer.
+    // Copy out, image row by image row: the bin's tile rows gathered into one contiguous row
+    // segment (in L1), then streamed to the visibility buffer, which is not read again while
+    // the bin is hot (shading reads the scratch, shade_isa.cpp): no read for ownership of
+    // the VB's lines, the largest cost of a bin with one big triangle (perf, Triangle.gltf).
+    // Where a row segment is not vector-aligned (an image width not a multiple of 16), or
+    // at its unaligned tail, ordinary stores. Streaming moves bits only (doubles and ids
+    // as float lanes), so the buffer is the same either way.
     // (The pointers in locals: the stores could alias `job`, forcing reloads.)
     double* const depthKey = job.depthKey;
     uint32_t* const instId = job.instId;
@@ -213,28 +227,30 @@ void rasterBin(const RasterBinJob& job) {
     const uint32_t* const scratchInst = job.scratchInst;
     const uint32_t* const scratchPrim = job.scratchPrim;
     const size_t stride = size_t(job.stride);
-    for (int ity = 0; ity < tilesY; ++ity)
-        for (int itx = 0; itx < tilesX; ++itx) {
-            const int tx = bin.x0 + itx * kTileSize, ty = bin.y0 + ity * kTileSize;
-            const int w = bin.x1 - tx < kTileSize ? bin.x1 - tx : kTileSize;
-            const int h = bin.y1 - ty < kTileSize ? bin.y1 - ty : kTileSize;
-            const int tileBase = (ity * tilesX + itx) * kTilePixels;
-            for (int y = 0; y < h; ++y) {
-                const size_t dst = size_t(ty + y) * stride + size_t(tx);
-                const int src = tileBase + y * kTileSize;
-                if (w == kTileSize) {
-                    std::memcpy(depthKey + dst, scratchDepth + src, kTileSize * sizeof(double));
-                    std::memcpy(instId + dst, scratchInst + src, kTileSize * sizeof(uint32_t));
-                    std::memcpy(primId + dst, scratchPrim + src, kTileSize * sizeof(uint32_t));
-                } else {
-                    for (int x = 0; x < w; ++x) {
-                        depthKey[dst + size_t(x)] = scratchDepth[src + x];
-                        instId[dst + size_t(x)] = scratchInst[src + x];
-                        primId[dst + size_t(x)] = scratchPrim[src + x];
-                    }
-                }
+    // A bin row goes in pieces of up to 8 tiles (64 pixels; bins may be larger).
+    constexpr int kPieceTiles = 8;
+    alignas(64) double rowDepth[kPieceTiles * kTileSize];
+    alignas(64) uint32_t rowInst[kPieceTiles * kTileSize], rowPrim[kPieceTiles * kTileSize];
+    for (int y = bin.y0; y < bin.y1; ++y) {
+        const int ity = (y - bin.y0) / kTileSize;
+        const int src0 = ity * tilesX * kTilePixels + ((y - bin.y0) % kTileSize) * kTileSize;
+        for (int piece = 0; piece < tilesX; piece += kPieceTiles) {
+            const int tiles = tilesX - piece < kPieceTiles ? tilesX - piece : kPieceTiles;
+            for (int t = 0; t < tiles; ++t) {
+                const int src = src0 + (piece + t) * kTilePixels;
+                std::memcpy(rowDepth + t * kTileSize, scratchDepth + src, kTileSize * sizeof(double));
+                std::memcpy(rowInst + t * kTileSize, scratchInst + src, kTileSize * sizeof(uint32_t));
+                std::memcpy(rowPrim + t * kTileSize, scratchPrim + src, kTileSize * sizeof(uint32_t));
             }
+            const int x = bin.x0 + piece * kTileSize;
+            const int n = (bin.x1 - x) < tiles * kTileSize ? bin.x1 - x : tiles * kTileSize;
+            const size_t dst = size_t(y) * stride + size_t(x);
+            streamRow(reinterpret_cast<float*>(depthKey + dst), reinterpret_cast<const float*>(rowDepth), 2 * n);
+            streamRow(reinterpret_cast<float*>(instId + dst), reinterpret_cast<const float*>(rowInst), n);
+            streamRow(reinterpret_cast<float*>(primId + dst), reinterpret_cast<const float*>(rowPrim), n);
         }
+    }
+    simd::streamFence();
 }
 
 }  // namespace

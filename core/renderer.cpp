@@ -82,9 +82,11 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
             if (targets) targets->writeBackground(rect);
             return;
         }
-        // Raster (the kernel clears the bin itself), then shade the bin while it is hot.
-        rasterBin(*kernels_, grid_, bin, vb, rasterScratch());
-        if (targets) shadeRectKernel(*kernels_, shadeData_.frame, vb, rect, *targets);
+        // Raster (the kernel clears the bin itself), then shade the bin from the raster
+        // scratch while it is hot (the VB copy is streamed out, not read back).
+        RasterScratch& scratch = rasterScratch();
+        rasterBin(*kernels_, grid_, bin, vb, scratch);
+        if (targets) shadeRectKernel(*kernels_, shadeData_.frame, vb, rect, *targets, &scratch);
     });
     local.rasterShadeMs = msSince(t2);
     local.totalMs = msSince(t0);

@@ -133,7 +133,7 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
 }
 
 void shadeRectKernel(const KernelTable& kernels, const ShadeFrame& frame, const VisibilityBuffer& vb,
-                     const RectPx& rect, FrameTargets& targets) {
+                     const RectPx& rect, FrameTargets& targets, const RasterScratch* tiles) {
     ShadeBinJob job;
     job.frame = &frame;
     job.x0 = rect.x0;
@@ -143,6 +143,12 @@ void shadeRectKernel(const KernelTable& kernels, const ShadeFrame& frame, const 
     job.depthKey = vb.depthKey.data();
     job.instId = vb.instId.data();
     job.primId = vb.primId.data();
+    if (tiles) {
+        job.tileDepthKey = tiles->depth.data();
+        job.tileInstId = tiles->inst.data();
+        job.tilePrimId = tiles->prim.data();
+        job.tilesX = (rect.x1 - rect.x0 + kTileSize - 1) / kTileSize;
+    }
     job.rgba = targets.rgba.data();
     job.z = targets.z.data();
     job.normal = targets.normal.empty() ? nullptr : targets.normal.data();

@@ -13,6 +13,7 @@
 
 #include "core/frame_targets.h"
 #include "core/kernels.h"
+#include "core/raster.h"
 #include "core/vertex_stage.h"
 #include "scene/scene.h"
 
@@ -38,8 +39,10 @@ double keyFromDepth(float z, bool perspective);
 /// Shades the pixels of `rect` from `vb` into `targets` with the kernel table's shading
 /// kernel (shade_isa.cpp) over the frame's flat shading data. Called per worker thread on
 /// its own bin (or any disjoint rectangles).
+/// `tiles`: the raster scratch the bin `rect` was just rasterized into (raster.h), read
+/// instead of `vb` while it is still in cache; its ids and keys are the VB's.
 void shadeRectKernel(const KernelTable& kernels, const ShadeFrame& frame, const VisibilityBuffer& vb,
-                     const RectPx& rect, FrameTargets& targets);
+                     const RectPx& rect, FrameTargets& targets, const RasterScratch* tiles = nullptr);
 
 /// The scalar reference of the same pass, pixel by pixel through shadeSample (double
 /// barycentrics): the oracle that tests compare the kernels with.

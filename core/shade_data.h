@@ -86,6 +86,13 @@ struct ShadeBinJob {
     const double* depthKey;
     const uint32_t* instId;
     const uint32_t* primId;
+    // Optional: the same ids and keys in the bin's tile-major raster scratch (raster_isa.cpp:
+    // 8x8 tiles row by row from (x0, y0), `tilesX` a row, 64 pixels each, row-major inside),
+    // still in cache right after raster. Read instead of the VB where set.
+    const double* tileDepthKey = nullptr;
+    const uint32_t* tileInstId = nullptr;
+    const uint32_t* tilePrimId = nullptr;
+    int tilesX = 0;
     float* rgba;                       // 4 per pixel
     float* z;
     float* normal;                     // 3 per pixel, or null

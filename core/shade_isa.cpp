@@ -10,6 +10,7 @@
 // Per worker thread on its own bin, right after raster.
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "core/kernels.h"
 #include "core/shade_data.h"
@@ -350,15 +351,20 @@ TESSERA_FORCEINLINE void storeInterleaved3(float* p, const float* a, const float
     }
 }
 
-// Prefetches the index triples of the kLanes pixels at inst/prim (VB entries).
-TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
+// The raster scratch's tiles (ShadeBinJob::tileInstId): kTileSize pixels a tile row; a row
+// group reads runs of kTileRun contiguous pixels from it.
+constexpr int kTilePixels = kTileSize * kTileSize;
+constexpr int kTileRun = kLanes < kTileSize ? kLanes : kTileSize;
+
+// Prefetches the index triples of the `count` pixels at inst/prim (VB or scratch entries).
+TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim, int count) {
     int l = 0;
-    while (l < kLanes && inst[l] == kNoId) ++l;
-    if (l == kLanes || inst[l] >= f.instanceCount || f.drawOfInstance[inst[l]] == kNoId) return;
+    while (l < count && inst[l] == kNoId) ++l;
+    if (l == count || inst[l] >= f.instanceCount || f.drawOfInstance[inst[l]] == kNoId) return;
     // Addresses as integers: a lane of another draw may point past the array, which is
     // harmless for a prefetch but not for pointer arithmetic.
     const uintptr_t indices = reinterpret_cast<uintptr_t>(f.indices + f.draws[f.drawOfInstance[inst[l]]].indexBase);
-    for (; l < kLanes; ++l)
+    for (; l < count; ++l)
         if (inst[l] != kNoId)
             __builtin_prefetch(reinterpret_cast<const void*>(indices + uintptr_t(prim[l]) * 3 * sizeof(uint32_t)));
 }
@@ -380,6 +386,7 @@ template <bool kColors, bool kNormals>
 void shadeBinT(const ShadeBinJob& job) {
     const ShadeFrame& f = *job.frame;
     const bool scalarPath = f.anyScalarPath, doubleSided = f.anyDoubleSided;
+    const bool tiled = job.tileInstId != nullptr;
     const vfloatx inf(__builtin_inff()), zeroF(0.0f);
     // The targets in locals: stores through float* could alias `job`'s fields, so the
     // compiler would reload each pointer after every store.
@@ -395,17 +402,43 @@ void shadeBinT(const ShadeBinJob& job) {
             // A dense mesh's pixels each show another triangle, whose indices are a cache
             // miss: fetch those of the next group's lanes now (through the first covered
             // lane's draw; a wrong guess costs a useless fetch, nothing more).
-            if (x0 + 2 * kLanes <= job.x1) prefetchIndices(f, job.instId + row + kLanes, job.primId + row + kLanes);
+            if (x0 + 2 * kLanes <= job.x1) {
+                if (tiled) {  // the next group's first run
+                    const int ty = y - job.y0, tx = x0 - job.x0 + kLanes;
+                    const size_t src = size_t((ty / kTileSize) * job.tilesX * kTilePixels + (ty % kTileSize) * kTileSize +
+                                              (tx / kTileSize) * kTilePixels + tx % kTileSize);
+                    prefetchIndices(f, job.tileInstId + src, job.tilePrimId + src, kTileRun);
+                } else {
+                    prefetchIndices(f, job.instId + row + kLanes, job.primId + row + kLanes, kLanes);
+                }
+            }
             const bool full = n == kLanes;
             alignas(64) int32_t instBuf[kLanes], primBuf[kLanes];
-            if (full) {  // ids straight from the VB; a partial group pads with background
+            alignas(64) double keyBuf[kLanes];
+            if (tiled) {  // from the raster scratch: runs of a tile row, 8 pixels at most
+                const int ty = y - job.y0;
+                const int rowBase = (ty / kTileSize) * job.tilesX * kTilePixels + (ty % kTileSize) * kTileSize;
+                for (int c = 0; c < n; c += kTileRun) {
+                    const int tx = x0 - job.x0 + c;
+                    const size_t src = size_t(rowBase + (tx / kTileSize) * kTilePixels + tx % kTileSize);
+                    std::memcpy(instBuf + c, job.tileInstId + src, kTileRun * sizeof(int32_t));
+                    std::memcpy(primBuf + c, job.tilePrimId + src, kTileRun * sizeof(int32_t));
+                    std::memcpy(keyBuf + c, job.tileDepthKey + src, kTileRun * sizeof(double));
+                }
+            } else if (full) {  // ids straight from the VB
                 storeu(instBuf, vintx::loadu(reinterpret_cast<const int32_t*>(job.instId + row)));
                 storeu(primBuf, vintx::loadu(reinterpret_cast<const int32_t*>(job.primId + row)));
+                storeu(keyBuf, vdoublex::loadu(job.depthKey + row));
             } else {
-                for (int i = 0; i < kLanes; ++i) {
-                    instBuf[i] = i < n ? int32_t(job.instId[row + size_t(i)]) : -1;
-                    primBuf[i] = i < n ? int32_t(job.primId[row + size_t(i)]) : 0;
+                for (int i = 0; i < n; ++i) {
+                    instBuf[i] = int32_t(job.instId[row + size_t(i)]);
+                    primBuf[i] = int32_t(job.primId[row + size_t(i)]);
+                    keyBuf[i] = job.depthKey[row + size_t(i)];
                 }
+            }
+            for (int i = n; i < kLanes; ++i) {  // a partial group pads with background
+                instBuf[i] = -1;
+                primBuf[i] = 0;
             }
             const vintx inst = vintx::load(instBuf);
             const vmaskx covered = inst != vintx(-1);
@@ -484,7 +517,7 @@ void shadeBinT(const ShadeBinJob& job) {
             if (full) {
                 storeInterleaved4(rgbaOut + row * 4, vfloatx::load(out[0]), vfloatx::load(out[1]),
                                   vfloatx::load(out[2]), vfloatx::load(out[3]), nonTemporal);
-                const vdoublex key = vdoublex::loadu(job.depthKey + row);
+                const vdoublex key = vdoublex::loadu(keyBuf);
                 const vfloatx z = f.perspective ? toFloat(vdoublex(1.0) / key) : toFloat(key * vdoublex(-1.0));
                 storeTarget(zOut + row, select(covered, z, inf), nonTemporal);
                 if (normalOut) storeInterleaved3(normalOut + row * 3, out[4], out[5], out[6]);
@@ -495,7 +528,7 @@ void shadeBinT(const ShadeBinJob& job) {
                 for (int c = 0; c < 4; ++c) rgbaOut[(row + size_t(i)) * 4 + size_t(c)] = out[c][i];
             for (int i = 0; i < n; ++i) {
                 const size_t p = row + size_t(i);
-                const double key = job.depthKey[p];
+                const double key = keyBuf[i];
                 zOut[p] = instBuf[i] == -1 ? __builtin_inff() : float(f.perspective ? 1.0 / key : -key);
             }
             if (normalOut)

@@ -12,6 +12,7 @@
 #include "core/kernels.h"
 #include "core/renderer.h"
 #include "core/shade.h"
+#include "core/shade_data_build.h"
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
 #include "simd/cpu_features.h"
@@ -104,6 +105,34 @@ TEST(Kernels, ThreadCountsAndBinSizesGiveIdenticalFrames) {
         EXPECT_TRUE(sameBits(f.vb.depthKey, ref.vb.depthKey)) << "bin " << bin;
         EXPECT_TRUE(sameBits(f.targets.rgba, ref.targets.rgba)) << "bin " << bin;
     }
+}
+
+// Renderer::render shades each bin from its raster scratch (tile-major, still in cache) and
+// streams the VB out; shading the finished VB row-major (shadeRectKernel without tiles) must
+// give the same targets bit for bit, on every ISA, for widths that are not multiples of a
+// tile or a vector and bins from one tile to several pieces of a row.
+TEST(Kernels, ShadingFromTheRasterScratchEqualsShadingTheVisibilityBuffer) {
+    const std::vector<scene::Scene> scenes = testScenes();
+    for (const scene::Scene& s : scenes)
+        for (Isa isa : supportedIsas())
+            for (const int bin : {8, 64, 136}) {
+                const Frame f = renderWith(s, isa, 0, bin, 517, 301);
+                ShadeData data;
+                FrameGeometry g = transformVertices(s, resolveCamera(s, {}, 517, 301), &selectKernels(isa));
+                buildShadeData(s, g, data);
+                FrameTargets t;
+                t.resize(517, 301, true, true);
+                BinGrid grid;
+                grid.reset(517, 301, bin);
+                for (size_t b = 0; b < grid.binCount(); ++b)
+                    shadeRectKernel(selectKernels(isa), data.frame, f.vb,
+                                    grid.binRect(int(b % size_t(grid.binsX)), int(b / size_t(grid.binsX))), t);
+                const std::string what = s.sourcePath + " " + isaName(isa) + " bin " + std::to_string(bin);
+                EXPECT_TRUE(sameBits(f.targets.rgba, t.rgba)) << what;
+                EXPECT_TRUE(sameBits(f.targets.z, t.z)) << what;
+                EXPECT_TRUE(sameBits(f.targets.normal, t.normal)) << what;
+                EXPECT_TRUE(sameBits(f.targets.albedo, t.albedo)) << what;
+            }
 }
 
 // A Renderer keeps its buffers between frames and copies camera-independent shading data
