@@ -342,15 +342,6 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
     storeu(out[9], select(covered, rDiffuse.z, vfloatx(0.0f)));
 }
 
-// Three planes of kLanes floats to kLanes xyz triples (normal and albedo layers).
-TESSERA_FORCEINLINE void storeInterleaved3(float* p, const float* a, const float* b, const float* c) {
-    for (int i = 0; i < kLanes; ++i) {
-        p[3 * i] = a[i];
-        p[3 * i + 1] = b[i];
-        p[3 * i + 2] = c[i];
-    }
-}
-
 // The raster scratch's tiles (ShadeBinJob::tileInstId): kTileSize pixels a tile row; a row
 // group reads runs of kTileRun contiguous pixels from it.
 constexpr int kTilePixels = kTileSize * kTileSize;
@@ -520,8 +511,12 @@ void shadeBinT(const ShadeBinJob& job) {
                 const vdoublex key = vdoublex::loadu(keyBuf);
                 const vfloatx z = f.perspective ? toFloat(vdoublex(1.0) / key) : toFloat(key * vdoublex(-1.0));
                 storeTarget(zOut + row, select(covered, z, inf), nonTemporal);
-                if (normalOut) storeInterleaved3(normalOut + row * 3, out[4], out[5], out[6]);
-                if (albedoOut) storeInterleaved3(albedoOut + row * 3, out[7], out[8], out[9]);
+                if (normalOut)
+                    storeInterleaved3(normalOut + row * 3, vfloatx::load(out[4]), vfloatx::load(out[5]),
+                                      vfloatx::load(out[6]));
+                if (albedoOut)
+                    storeInterleaved3(albedoOut + row * 3, vfloatx::load(out[7]), vfloatx::load(out[8]),
+                                      vfloatx::load(out[9]));
                 continue;
             }
             for (int i = 0; i < n; ++i)

@@ -69,11 +69,9 @@ void transformNormals(const TransformJob& job) {
         for (int r = 0; r < 3; ++r) n[r] = m[r] * x + m[3 + r] * y + m[6 + r] * z;
         const vdoublex len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         const vmaskx ok = (len > vdoublex(0.0)) & (len < vdoublex(__builtin_inf()));
-        alignas(64) float out[3][kLanes];
-        for (int r = 0; r < 3; ++r) storeu(out[r], select(ok, toFloat(n[r] / len), vfloatx(0.0f)));
-        float* q = job.normalWorld + i * 3;
-        for (int l = 0; l < kLanes; ++l)
-            for (int r = 0; r < 3; ++r) q[l * 3 + r] = out[r][l];
+        vfloatx out[3];
+        for (int r = 0; r < 3; ++r) out[r] = select(ok, toFloat(n[r] / len), vfloatx(0.0f));
+        storeInterleaved3(job.normalWorld + i * 3, out[0], out[1], out[2]);
     }
     for (; i < job.normalCount; ++i) normalOne(job, i);
 }
@@ -133,17 +131,14 @@ void transformPositions(const TransformJob& job) {
         classifyAndSnap(job, cl[0], cl[1], cl[2], cl[3], code, sx, sy);
         storeu(reinterpret_cast<int32_t*>(job.outcode + i), code);
         storeInterleaved4(job.clip + i * 4, cl[0], cl[1], cl[2], cl[3]);
-        alignas(64) float eye[3][kLanes];
+        vfloatx eye[3];
+        for (int r = 0; r < 3; ++r) eye[r] = (e[r] * x + e[4 + r] * y) + (e[8 + r] * z + e[12 + r] * vfloatx(1.0f));
+        storeInterleaved3(job.eye + i * 3, eye[0], eye[1], eye[2]);
         alignas(64) int32_t snapX[kLanes], snapY[kLanes];
-        for (int r = 0; r < 3; ++r)
-            storeu(eye[r], (e[r] * x + e[4 + r] * y) + (e[8 + r] * z + e[12 + r] * vfloatx(1.0f)));
         storeu(snapX, sx);
         storeu(snapY, sy);
-        // Back to the AoS layouts the rest of the pipeline reads.
-        float* q = job.eye + i * 3;
         int32_t* s = job.snapped + i * 2;
         for (int l = 0; l < kLanes; ++l) {
-            for (int r = 0; r < 3; ++r) q[l * 3 + r] = eye[r][l];
             s[l * 2] = snapX[l];
             s[l * 2 + 1] = snapY[l];
         }

@@ -82,6 +82,18 @@ TESSERA_FORCEINLINE void loadDeinterleave3(const float* p, vfloat8& a, vfloat8& 
     b.v = _mm256_permutevar8x32_ps(tb, _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6));
     c.v = _mm256_permutevar8x32_ps(tc, _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
 }
+/// p[3i + 0..2] = a[i], b[i], c[i] for every lane i: three planes stored as xyz triples
+/// (3 * kLanes floats from p, no alignment needed), the inverse of loadDeinterleave3.
+TESSERA_FORCEINLINE void storeInterleaved3(float* p, vfloat8 a, vfloat8 b, vfloat8 c) {
+    // loadDeinterleave3 run backwards: each plane permuted into the slots it occupies, then
+    // output vector j blends slot s from plane (s - j) mod 3.
+    const __m256 ta = _mm256_permutevar8x32_ps(a.v, _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+    const __m256 tb = _mm256_permutevar8x32_ps(b.v, _mm256_setr_epi32(5, 0, 3, 6, 1, 4, 7, 2));
+    const __m256 tc = _mm256_permutevar8x32_ps(c.v, _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+    _mm256_storeu_ps(p, _mm256_blend_ps(_mm256_blend_ps(ta, tb, 0x92), tc, 0x24));
+    _mm256_storeu_ps(p + 8, _mm256_blend_ps(_mm256_blend_ps(ta, tb, 0x24), tc, 0x49));
+    _mm256_storeu_ps(p + 16, _mm256_blend_ps(_mm256_blend_ps(ta, tb, 0x49), tc, 0x92));
+}
 /// Writes only the lanes set in `m`; the others are neither written nor fault (vmaskmovps).
 TESSERA_FORCEINLINE void store(vmask8 m, float* p, vfloat8 a) {
     _mm256_maskstore_ps(p, m.asInt(), a.v);

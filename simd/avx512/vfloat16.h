@@ -89,6 +89,24 @@ TESSERA_FORCEINLINE void loadDeinterleave3(const float* p, vfloat16& a, vfloat16
     b.v = plane(kBFrom01, kBWith2);
     c.v = plane(kCFrom01, kCWith2);
 }
+/// p[3i + 0..2] = a[i], b[i], c[i] for every lane i: three planes stored as xyz triples
+/// (3 * kLanes floats from p, no alignment needed), the inverse of loadDeinterleave3.
+TESSERA_FORCEINLINE void storeInterleaved3(float* p, vfloat16 a, vfloat16 b, vfloat16 c) {
+    // Output float e = 16 j + s is plane e mod 3, lane e / 3: picked from a:b, then from c.
+    alignas(64) static constexpr int32_t kAB0[16] = {0, 16, 0, 1, 17, 0, 2, 18, 0, 3, 19, 0, 4, 20, 0, 5};
+    alignas(64) static constexpr int32_t kWithC0[16] = {0, 1, 16, 3, 4, 17, 6, 7, 18, 9, 10, 19, 12, 13, 20, 15};
+    alignas(64) static constexpr int32_t kAB1[16] = {21, 0, 6, 22, 0, 7, 23, 0, 8, 24, 0, 9, 25, 0, 10, 26};
+    alignas(64) static constexpr int32_t kWithC1[16] = {0, 21, 2, 3, 22, 5, 6, 23, 8, 9, 24, 11, 12, 25, 14, 15};
+    alignas(64) static constexpr int32_t kAB2[16] = {0, 11, 27, 0, 12, 28, 0, 13, 29, 0, 14, 30, 0, 15, 31, 0};
+    alignas(64) static constexpr int32_t kWithC2[16] = {26, 1, 2, 27, 4, 5, 28, 7, 8, 29, 10, 11, 30, 13, 14, 31};
+    auto part = [&](const int32_t* ab, const int32_t* withC) {
+        const __m512 t = _mm512_permutex2var_ps(a.v, _mm512_load_si512(ab), b.v);
+        return _mm512_permutex2var_ps(t, _mm512_load_si512(withC), c.v);
+    };
+    _mm512_storeu_ps(p, part(kAB0, kWithC0));
+    _mm512_storeu_ps(p + 16, part(kAB1, kWithC1));
+    _mm512_storeu_ps(p + 32, part(kAB2, kWithC2));
+}
 /// Writes only the lanes set in `m`; the others are neither written nor fault.
 TESSERA_FORCEINLINE void store(vmask16 m, float* p, vfloat16 a) {
     _mm512_mask_storeu_ps(p, m.v, a.v);

@@ -83,6 +83,15 @@ struct vfloat_n {
             c.v[i] = p[3 * i + 2];
         }
     }
+    /// p[3i + 0..2] = a[i], b[i], c[i] for every lane i: three planes stored as xyz triples
+    /// (3 * kLanes floats from p, no alignment needed), the inverse of loadDeinterleave3.
+    friend TESSERA_FORCEINLINE void storeInterleaved3(float* p, vfloat_n a, vfloat_n b, vfloat_n c) {
+        for (int i = 0; i < N; ++i) {
+            p[3 * i] = a.v[i];
+            p[3 * i + 1] = b.v[i];
+            p[3 * i + 2] = c.v[i];
+        }
+    }
     /// Writes only the lanes set in `m`; the others are neither read nor written.
     friend TESSERA_FORCEINLINE void store(vmask_n<N> m, float* p, vfloat_n a) {
         for (int i = 0; i < N; ++i)

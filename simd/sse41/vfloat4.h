@@ -73,6 +73,19 @@ TESSERA_FORCEINLINE void loadDeinterleave3(const float* p, vfloat4& a, vfloat4& 
                          _MM_SHUFFLE(2, 0, 2, 0));
     c.v = _mm_shuffle_ps(_mm_shuffle_ps(v0, v1, _MM_SHUFFLE(1, 1, 2, 2)), v2, _MM_SHUFFLE(3, 0, 2, 0));
 }
+/// p[3i + 0..2] = a[i], b[i], c[i] for every lane i: three planes stored as xyz triples
+/// (3 * kLanes floats from p, no alignment needed), the inverse of loadDeinterleave3.
+TESSERA_FORCEINLINE void storeInterleaved3(float* p, vfloat4 a, vfloat4 b, vfloat4 c) {
+    const __m128 lo = _mm_unpacklo_ps(a.v, b.v), hi = _mm_unpackhi_ps(a.v, b.v);  // a0 b0 a1 b1, a2 b2 a3 b3
+    // v0 = a0 b0 c0 a1, v1 = b1 c1 a2 b2, v2 = c2 a3 b3 c3.
+    const __m128 v0 = _mm_shuffle_ps(lo, _mm_shuffle_ps(c.v, lo, _MM_SHUFFLE(2, 2, 0, 0)), _MM_SHUFFLE(2, 0, 1, 0));
+    const __m128 v1 = _mm_shuffle_ps(_mm_shuffle_ps(lo, c.v, _MM_SHUFFLE(1, 1, 3, 3)), hi, _MM_SHUFFLE(1, 0, 2, 0));
+    const __m128 v2 = _mm_shuffle_ps(_mm_shuffle_ps(c.v, hi, _MM_SHUFFLE(2, 2, 2, 2)),
+                                     _mm_shuffle_ps(hi, c.v, _MM_SHUFFLE(3, 3, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0));
+    _mm_storeu_ps(p, v0);
+    _mm_storeu_ps(p + 4, v1);
+    _mm_storeu_ps(p + 8, v2);
+}
 /// Writes only the lanes set in `m`; the others are neither read nor written (emulated).
 TESSERA_FORCEINLINE void store(vmask4 m, float* p, vfloat4 a) {
     alignas(16) float lanes[4];

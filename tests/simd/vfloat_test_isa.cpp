@@ -70,6 +70,24 @@ TESSERA_ISA_TEST(VFloat, StoreInterleaved4) {
     }
 }
 
+TESSERA_ISA_TEST(VFloat, StoreInterleaved3) {
+    const Inputs& in = inputs();
+    for (size_t i = 0; i + kLanes < kInputs; i += kLanes) {
+        std::array<float, 3 * kLanes + 2> buffer;
+        buffer.fill(-7.0f);
+        storeInterleaved3(buffer.data() + 1, vfloatx::load(&in.fa[i]), vfloatx::load(&in.fb[i]),
+                          vfloatx::load(&in.fc[i]));
+        ASSERT_EQ(buffer.front(), -7.0f);   // no write before or after the 3 * kLanes floats
+        ASSERT_EQ(buffer.back(), -7.0f);
+        for (int l = 0; l < kLanes; ++l) {
+            const size_t k = i + size_t(l);
+            ASSERT_EQ(bitsOf(buffer[1 + 3 * l]), bitsOf(in.fa[k])) << "lane " << l;
+            ASSERT_EQ(bitsOf(buffer[2 + 3 * l]), bitsOf(in.fb[k])) << "lane " << l;
+            ASSERT_EQ(bitsOf(buffer[3 + 3 * l]), bitsOf(in.fc[k])) << "lane " << l;
+        }
+    }
+}
+
 TESSERA_ISA_TEST(VFloat, LoadDeinterleave3) {
     // Every float of 3 * kLanes distinct bit patterns (NaNs and denormals among them) lands in
     // its plane and lane, and nothing outside the triples is read into a lane.
