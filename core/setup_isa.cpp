@@ -81,8 +81,7 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     vintx o[3], x[3], y[3];
     for (int k = 0; k < 3; ++k) {
         o[k] = gather(outcodes, v[k]);
-        x[k] = gather(xy, v[k] + v[k]);  // (0, 0) where the vertex is unsnappable: unused
-        y[k] = gather(xy, v[k] + v[k] + vintx(1));
+        gatherPairs(xy, v[k], x[k], y[k]);  // (0, 0) where the vertex is unsnappable: unused
     }
 
     // Stage 2's rejects that need no setup: a repeated vertex, all three vertices beyond
@@ -206,12 +205,14 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     vdoublex z[3] = {vdoublex(0.0), vdoublex(0.0), vdoublex(0.0)};  // orthographic only
     for (int k = 0; k < 3; ++k) {
         const vintx v = gather(indices, tri3 + vintx(k));
-        x[k] = gather(xy, v + v);
-        y[k] = gather(xy, v + v + vintx(1));
-        const vintx c = v << 2;
-        r[k] = {toDouble(gather(job.clip, c)), toDouble(gather(job.clip, c + vintx(1))),
-                toDouble(gather(job.clip, c + vintx(3)))};
-        if (!job.perspective) z[k] = toDouble(gather(job.clip, c + vintx(2)));
+        gatherPairs(xy, v, x[k], y[k]);
+        // Clip x y z w as two pairs: (x, y) and (z, w) of vertex v are pairs 2v and 2v + 1.
+        const int32_t* clipWords = reinterpret_cast<const int32_t*>(job.clip);
+        vintx cx, cy, cz, cw;
+        gatherPairs(clipWords, v + v, cx, cy);
+        gatherPairs(clipWords, v + v + vintx(1), cz, cw);
+        r[k] = {toDouble(asFloat(cx)), toDouble(asFloat(cy)), toDouble(asFloat(cw))};
+        if (!job.perspective) z[k] = toDouble(asFloat(cz));
     }
 
     // Edges of the clockwise order (swap 1 and 2 where the snapped area is negative), as

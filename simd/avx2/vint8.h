@@ -64,6 +64,19 @@ TESSERA_FORCEINLINE vint8 gather(const int32_t* base, vint8 idx) {
 }
 
 // --- Arithmetic ---
+/// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
+/// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
+/// 64-bit gathers and a deinterleave: half the elements of two 32-bit gathers.
+TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint8 idx, vint8& first, vint8& second) {
+    const long long* pairs = reinterpret_cast<const long long*>(base);
+    const __m256i g0 = _mm256_i32gather_epi64(pairs, _mm256_castsi256_si128(idx.v), 8);       // lanes 0-3
+    const __m256i g1 = _mm256_i32gather_epi64(pairs, _mm256_extracti128_si256(idx.v, 1), 8);  // lanes 4-7
+    const __m256i split = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);  // x0 y0 x1 y1 .. -> x0-x3 | y0-y3
+    const __m256i p0 = _mm256_permutevar8x32_epi32(g0, split), p1 = _mm256_permutevar8x32_epi32(g1, split);
+    first.v = _mm256_permute2x128_si256(p0, p1, 0x20);
+    second.v = _mm256_permute2x128_si256(p0, p1, 0x31);
+}
+
 TESSERA_FORCEINLINE vint8 operator+(vint8 a, vint8 b) { return _mm256_add_epi32(a.v, b.v); }
 TESSERA_FORCEINLINE vint8 operator-(vint8 a, vint8 b) { return _mm256_sub_epi32(a.v, b.v); }
 TESSERA_FORCEINLINE vint8 operator-(vint8 a) {

@@ -55,6 +55,17 @@ TESSERA_FORCEINLINE vint16 gather(const int32_t* base, vint16 idx) {
     return _mm512_i32gather_epi32(idx.v, base, 4);
 }
 
+/// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
+/// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
+/// 64-bit gathers and a deinterleave: half the elements of two 32-bit gathers.
+TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint16 idx, vint16& first, vint16& second) {
+    const __m512i g0 = _mm512_i32gather_epi64(_mm512_castsi512_si256(idx.v), base, 8);       // lanes 0-7
+    const __m512i g1 = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(idx.v, 1), base, 8);  // lanes 8-15
+    const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+    first.v = _mm512_permutex2var_epi32(g0, even, g1);
+    second.v = _mm512_permutex2var_epi32(g0, _mm512_add_epi32(even, _mm512_set1_epi32(1)), g1);
+}
+
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vint16 operator+(vint16 a, vint16 b) { return _mm512_add_epi32(a.v, b.v); }
 TESSERA_FORCEINLINE vint16 operator-(vint16 a, vint16 b) { return _mm512_sub_epi32(a.v, b.v); }

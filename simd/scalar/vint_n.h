@@ -156,5 +156,16 @@ TESSERA_FORCEINLINE vint_n<N> gather(const int32_t* base, vint_n<N> idx) {
     return r;
 }
 
+/// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
+/// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
+/// 64-bit gathers and a deinterleave: half the elements of two 32-bit gathers.
+template <int N>
+TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint_n<N> idx, vint_n<N>& first, vint_n<N>& second) {
+    for (int i = 0; i < N; ++i) {
+        first.v[i] = base[2 * size_t(idx.v[i])];
+        second.v[i] = base[2 * size_t(idx.v[i]) + 1];
+    }
+}
+
 }  // namespace TESSERA_ISA_NS
 }  // namespace tessera::simd

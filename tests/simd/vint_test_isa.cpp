@@ -50,6 +50,25 @@ TESSERA_ISA_TEST(VInt, Gather) {
     for (int l = 0; l < kLanes; ++l) EXPECT_EQ(g[l], inputs().intTable[l + 5]);
 }
 
+TESSERA_ISA_TEST(VInt, GatherPairs) {
+    // Random pair numbers into the table (every pair in range), both words of each pair.
+    const Inputs& in = inputs();
+    const int32_t* table = in.intTable;
+    constexpr int32_t kPairs = 128;  // pairs 0-127 of the 257-entry table
+    static_assert(2 * kPairs <= int32_t(kGatherTable));
+    for (size_t i = 0; i + kLanes <= kInputs; i += kLanes) {
+        const vintx idx = vintx::load(&in.gatherIdx[i]) & vintx(kPairs - 1);
+        vintx first, second;
+        gatherPairs(table, idx, first, second);
+        for (int l = 0; l < kLanes; ++l) {
+            const int32_t p = in.gatherIdx[i + size_t(l)] & (kPairs - 1);
+            ASSERT_LT(p, kPairs);
+            ASSERT_EQ(first[l], table[2 * p]) << "lane " << l;
+            ASSERT_EQ(second[l], table[2 * p + 1]) << "lane " << l;
+        }
+    }
+}
+
 TESSERA_ISA_TEST(VInt, Arithmetic) {
     expectSameAsScalar("a + b", [](auto t, size_t i) { return t.ia(i) + t.ib(i); });
     expectSameAsScalar("a - b", [](auto t, size_t i) { return t.ia(i) - t.ib(i); });
