@@ -47,9 +47,56 @@ ShadeMaterial flatMaterial(const scene::Material& m) {
     return f;
 }
 
+// Whether the frame's shading reads normals: some draw has them, or the kernel is generic.
+bool anyNormalsIn(const scene::Scene& scene, bool specialise) {
+    if (!specialise) return true;
+    for (const scene::Draw& d : scene.draws)
+        if (!scene.primitives[d.primitive].normals.empty()) return true;
+    return false;
+}
+
+// Per draw, its first vertex in the flat planes; returns the total.
+size_t layOutVertices(const scene::Scene& scene, std::vector<uint32_t>& base) {
+    base.resize(scene.draws.size());
+    size_t vertices = 0;
+    for (size_t d = 0; d < scene.draws.size(); ++d) {
+        base[d] = uint32_t(vertices);
+        vertices += scene.primitives[scene.draws[d].primitive].positions.size();
+    }
+    return vertices;
+}
+
+void sizePlanes(ShadeData& data, size_t vertices, bool anyNormals) {
+    for (auto* v : {&data.clipX, &data.clipY, &data.clipW, &data.eyeX, &data.eyeY, &data.eyeZ})
+        v->resize(std::max<size_t>(vertices, 1));
+    // Vertices without normals keep the 0 (unusable) of the first resize: no pass writes them.
+    for (auto* v : {&data.normalX, &data.normalY, &data.normalZ})
+        v->resize(anyNormals ? std::max<size_t>(vertices, 1) : 1, 0.0f);
+}
+
 }  // namespace
 
-void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise) {
+ShadeVertexPlanes prepareShadeVertexPlanes(const scene::Scene& scene, ShadeData& data, bool specialise) {
+    const bool anyNormals = anyNormalsIn(scene, specialise);
+    sizePlanes(data, layOutVertices(scene, data.vertexBase), anyNormals);
+    ShadeVertexPlanes p;
+    p.base = data.vertexBase.data();
+    p.clip[0] = data.clipX.data();
+    p.clip[1] = data.clipY.data();
+    p.clip[2] = data.clipW.data();
+    p.eye[0] = data.eyeX.data();
+    p.eye[1] = data.eyeY.data();
+    p.eye[2] = data.eyeZ.data();
+    if (anyNormals) {
+        p.normal[0] = data.normalX.data();
+        p.normal[1] = data.normalY.data();
+        p.normal[2] = data.normalZ.data();
+    }
+    return p;
+}
+
+void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise,
+                    bool planesWritten) {
     const size_t drawCount = scene.draws.size();
     data.draws.resize(drawCount);
     data.materials.clear();
@@ -77,15 +124,12 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         indices += prim.indices.size();
         triangles += prim.triangleCount();
     }
-    const bool anyNormals = !specialise || (allFlags & kDrawHasNormals);
+    const bool anyNormals = !specialise || (allFlags & kDrawHasNormals);  // = anyNormalsIn
     const bool anyColors = !specialise || (allFlags & kDrawHasColors);
     const bool anyDoubleSided = !specialise || (allFlags & kDrawDoubleSided);
     const bool copyStatic = data.staticFor != &scene || data.staticColors != anyColors;
     // Streams no draw uses stay one element long (masked lanes gather index 0).
-    for (auto* v : {&data.clipX, &data.clipY, &data.clipW, &data.eyeX, &data.eyeY, &data.eyeZ})
-        v->resize(std::max<size_t>(vertices, 1));
-    for (auto* v : {&data.normalX, &data.normalY, &data.normalZ})
-        v->resize(anyNormals ? std::max<size_t>(vertices, 1) : 1, 0.0f);
+    sizePlanes(data, vertices, anyNormals);
     if (copyStatic) {
         for (auto* v : {&data.colorR, &data.colorG, &data.colorB})
             v->assign(anyColors ? std::max<size_t>(vertices, 1) : 1, 1.0f);
@@ -104,22 +148,25 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         const size_t n = scene.primitives[scene.draws[d].primitive].positions.size();
         for (size_t b = 0; b < n; b += kRange) ranges.push_back({d, b, std::min(n, b + kRange)});
     }
+    if (planesWritten && !(anyColors && copyStatic)) ranges.clear();  // nothing to copy
     parallelFor(size_t(0), ranges.size(), [&](size_t r) {
         const size_t d = ranges[r].draw, i0 = ranges[r].begin, i1 = ranges[r].end;
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         const ShadeDraw& sd = data.draws[d];
-        for (size_t i = i0; i < i1; ++i) {
-            const size_t o = sd.vertexBase + i;
-            data.clipX[o] = g.posClip[d][i].x;
-            data.clipY[o] = g.posClip[d][i].y;
-            data.clipW[o] = g.posClip[d][i].w;
-            data.eyeX[o] = g.posEye[d][i].x;
-            data.eyeY[o] = g.posEye[d][i].y;
-            data.eyeZ[o] = g.posEye[d][i].z;
+        if (!planesWritten) {
+            for (size_t i = i0; i < i1; ++i) {
+                const size_t o = sd.vertexBase + i;
+                data.clipX[o] = g.posClip[d][i].x;
+                data.clipY[o] = g.posClip[d][i].y;
+                data.clipW[o] = g.posClip[d][i].w;
+                data.eyeX[o] = g.posEye[d][i].x;
+                data.eyeY[o] = g.posEye[d][i].y;
+                data.eyeZ[o] = g.posEye[d][i].z;
+            }
         }
         // Only the streams this draw has are copied.
-        if (anyNormals)
+        if (anyNormals && !planesWritten)
             for (size_t i = i0; i < i1; ++i) {
                 const bool hasN = i < g.normalWorld[d].size();
                 data.normalX[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].x : 0.0f;

@@ -24,6 +24,7 @@ struct ShadeData {
     std::vector<uint32_t> indices;
     std::vector<int32_t> facing;
     std::vector<ShadeDraw> draws;
+    std::vector<uint32_t> vertexBase;  // per draw: its first vertex in the flat planes
     std::vector<ShadeMaterial> materials;
     std::vector<ShadeLight> lights;
     struct ScalarContext {
@@ -40,7 +41,14 @@ struct ShadeData {
 /// Fills `data` for this frame. `data.frame` points into `data` afterwards: don't copy it.
 /// `specialise` = false sets every any* flag (the generic kernel), to measure what the
 /// specialisation saves.
+/// `planesWritten`: stage 1 wrote the clip, eye and normal planes already (through
+/// prepareShadeVertexPlanes and transformVertices), so they are not copied from `geometry`.
 void buildShadeData(const scene::Scene& scene, const FrameGeometry& geometry, ShadeData& data,
-                    bool specialise = true);
+                    bool specialise = true, bool planesWritten = false);
+
+/// Sizes `data`'s flat vertex planes for `scene` and says where transformVertices writes
+/// them in its vertex pass, which saves buildShadeData a copy of 36 bytes a vertex (5.5% of
+/// a 1M-triangle frame at 2 threads, perf). The same `specialise` as buildShadeData's.
+ShadeVertexPlanes prepareShadeVertexPlanes(const scene::Scene& scene, ShadeData& data, bool specialise = true);
 
 }  // namespace tessera

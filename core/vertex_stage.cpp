@@ -69,7 +69,7 @@ std::vector<Range> rangesOf(const scene::Scene& scene, bool triangles) {
 }  // namespace
 
 void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
-                       const KernelTable* kernels) {
+                       const KernelTable* kernels, const ShadeVertexPlanes* shadePlanes) {
     const KernelTable& kernel = kernels ? *kernels : selectKernels();
     g.camera = camera;
     g.matrices = cameraMatrices(camera);
@@ -140,6 +140,15 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
             job.normalCount = std::min(range.end, prim.normals.size()) - range.begin;
             job.normalToWorld = &normalToWorld[d][0][0];
             job.normalWorld = &g.normalWorld[d][range.begin].x;
+        }
+        if (shadePlanes) {
+            const ShadeVertexPlanes& sp = *shadePlanes;
+            const size_t at = sp.base[d] + range.begin;
+            for (int k = 0; k < 3; ++k) {
+                job.planeClip[k] = sp.clip[k] ? sp.clip[k] + at : nullptr;
+                job.planeEye[k] = sp.eye[k] ? sp.eye[k] + at : nullptr;
+                job.planeNormal[k] = sp.normal[k] && job.normalCount ? sp.normal[k] + at : nullptr;
+            }
         }
         kernel.transformPositions(job);
     });

@@ -55,6 +55,16 @@ struct FrameGeometry {
     glm::vec3 forward{0.0f, 0.0f, -1.0f};           // camera forward, world
 };
 
+/// Where stage 1 also writes the shading kernel's flat vertex planes (shade_data.h), in the
+/// same pass as the AoS outputs: draw d's vertex i at index base[d] + i. A null plane (or
+/// null normal planes, when no draw has normals) is not written.
+struct ShadeVertexPlanes {
+    const uint32_t* base = nullptr;  // per draw
+    float* clip[3] = {nullptr, nullptr, nullptr};    // x, y, w
+    float* eye[3] = {nullptr, nullptr, nullptr};     // x, y, z
+    float* normal[3] = {nullptr, nullptr, nullptr};  // x, y, z
+};
+
 /// Computes the camera matrices, per-draw transforms, lights and every clip-space vertex:
 /// clip = (projection * view * world) * (p, 1) in double, rounded to float once, so that
 /// every ISA and backend gets the same bits. Main thread; parallel over ranges of
@@ -62,8 +72,9 @@ struct FrameGeometry {
 /// `kernels` picks the transform kernel (null: selectKernels()).
 FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera,
                                 const KernelTable* kernels = nullptr);
-/// The same into `g`, reusing its buffers from the last frame (no page faults per frame).
+/// The same into `g`, reusing its buffers from the last frame (no page faults per frame),
+/// and into `planes` where given.
 void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
-                       const KernelTable* kernels = nullptr);
+                       const KernelTable* kernels = nullptr, const ShadeVertexPlanes* planes = nullptr);
 
 }  // namespace tessera

@@ -107,10 +107,12 @@ TEST(Kernels, ThreadCountsAndBinSizesGiveIdenticalFrames) {
     }
 }
 
-// Renderer::render shades each bin from its raster scratch (tile-major, still in cache) and
-// streams the VB out; shading the finished VB row-major (shadeRectKernel without tiles) must
-// give the same targets bit for bit, on every ISA, for widths that are not multiples of a
-// tile or a vector and bins from one tile to several pieces of a row.
+// Renderer::render shades each bin from its raster scratch (tile-major, still in cache),
+// streams the VB out, and reads vertex planes that stage 1 wrote in its own pass. Shading
+// the finished VB row-major (shadeRectKernel without tiles) over planes that buildShadeData
+// copied from FrameGeometry must give the same targets bit for bit, on every ISA, for
+// widths that are not multiples of a tile or a vector and bins from one tile to several
+// pieces of a row.
 TEST(Kernels, ShadingFromTheRasterScratchEqualsShadingTheVisibilityBuffer) {
     const std::vector<scene::Scene> scenes = testScenes();
     for (const scene::Scene& s : scenes)
