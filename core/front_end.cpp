@@ -42,6 +42,7 @@ public:
           clip_(g.posClip[chunk.draw]),
           snapped_(g.snapped[chunk.draw]),
           outcode_(g.outcode[chunk.draw]),
+          noOutcodes_(g.outcodeUnion[chunk.draw] == 0),
           planes_(planes),
           kernels_(kernels),
           chunk_(chunk),
@@ -68,6 +69,7 @@ public:
             job.first = first;
             job.count = std::min(kBatch, end - first);
             job.outcode = outcode_.data();
+            job.noOutcodes = noOutcodes_;
             job.snapped = snapped_.data();
             job.width = W_;
             job.height = H_;
@@ -202,6 +204,7 @@ private:
     const std::vector<glm::vec4>& clip_;
     const std::vector<SubpixelXY>& snapped_;
     const std::vector<uint32_t>& outcode_;
+    const bool noOutcodes_;  // the whole draw is inside the view volume
     const ClipPlanes& planes_;
     const KernelTable& kernels_;
     Chunk& chunk_;

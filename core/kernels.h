@@ -66,6 +66,7 @@ struct TransformJob {
     float* planeClip[3] = {nullptr, nullptr, nullptr};
     float* planeEye[3] = {nullptr, nullptr, nullptr};
     float* planeNormal[3] = {nullptr, nullptr, nullptr};
+    uint32_t* outcodeUnion = nullptr;  // out (optional): the OR of every vertex's outcode
 };
 using TransformFn = void (*)(const TransformJob& job);
 
@@ -93,6 +94,7 @@ struct SetupClassifyJob {
     const uint32_t* indices;     // the draw's index list, 3 per triangle
     uint32_t first, count;
     const uint32_t* outcode;     // per vertex (clip.h)
+    bool noOutcodes = false;     // every vertex of the draw has outcode 0: `outcode` is not read
     const SubpixelXY* snapped;   // per vertex; valid where the outcode has no kOutUnsnappable
     int width, height;           // viewport, pixels
     bool mirrored;               // the node flips winding (facing.h)

@@ -80,7 +80,7 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     const int32_t* xy = &job.snapped->x;
     vintx o[3], x[3], y[3];
     for (int k = 0; k < 3; ++k) {
-        o[k] = gather(outcodes, v[k]);
+        o[k] = job.noOutcodes ? vintx(zero) : gather(outcodes, v[k]);
         gatherPairs(xy, v[k], x[k], y[k]);  // (0, 0) where the vertex is unsnappable: unused
     }
 

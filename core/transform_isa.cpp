@@ -43,6 +43,7 @@ TESSERA_FORCEINLINE void transformOne(const TransformJob& job, size_t i) {
         code |= kOutUnsnappable;
     if (code & kOutUnsnappable) s = SubpixelXY{0, 0};
     job.outcode[i] = code;
+    if (job.outcodeUnion) *job.outcodeUnion |= code;
     job.snapped[i * 2] = s.x;
     job.snapped[i * 2 + 1] = s.y;
 }
@@ -128,6 +129,7 @@ void transformPositions(const TransformJob& job) {
         e[k] = vfloatx(job.objectToEye[k]);
     }
     size_t i = 0;
+    vintx codes(zero);  // the OR of the outcodes, lane by lane
     for (; i + size_t(kLanes) <= job.count; i += size_t(kLanes)) {
         vfloatx x, y, z;
         loadDeinterleave3(job.positions + i * 3, x, y, z);
@@ -138,6 +140,7 @@ void transformPositions(const TransformJob& job) {
         vintx code, sx, sy;
         classifyAndSnap(job, cl[0], cl[1], cl[2], cl[3], code, sx, sy);
         storeu(reinterpret_cast<int32_t*>(job.outcode + i), code);
+        codes |= code;
         storeInterleaved4(job.clip + i * 4, cl[0], cl[1], cl[2], cl[3]);
         vfloatx eye[3];
         for (int r = 0; r < 3; ++r) eye[r] = (e[r] * x + e[4 + r] * y) + (e[8 + r] * z + e[12 + r] * vfloatx(1.0f));
@@ -157,6 +160,10 @@ void transformPositions(const TransformJob& job) {
             s[l * 2] = snapX[l];
             s[l * 2 + 1] = snapY[l];
         }
+    }
+    if (job.outcodeUnion) {
+        *job.outcodeUnion = 0;
+        for (int l = 0; l < kLanes; ++l) *job.outcodeUnion |= uint32_t(codes[l]);
     }
     for (; i < job.count; ++i) transformOne(job, i);
     if (job.normalCount > 0) transformNormals(job);

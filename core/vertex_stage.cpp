@@ -116,6 +116,7 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
 
     // Vertices: the transform kernel (positions, outcodes, snapping), then normals, per range.
     const std::vector<Range> vertexRanges = rangesOf(scene, false);
+    std::vector<uint32_t> rangeCodes(vertexRanges.size(), 0);
     parallelFor(size_t(0), vertexRanges.size(), [&](size_t r) {
         const Range& range = vertexRanges[r];
         const size_t d = range.draw;
@@ -132,6 +133,7 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         job.clip = &out[range.begin].x;
         job.eye = &g.posEye[d][range.begin].x;
         job.outcode = &g.outcode[d][range.begin];
+        job.outcodeUnion = &rangeCodes[r];
         job.snapped = &g.snapped[d][range.begin].x;
         // Normals in double: those of length 1e-30 or 1e30 are valid directions, but their
         // float length under- or overflows.
@@ -152,6 +154,10 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         }
         kernel.transformPositions(job);
     });
+    // Per draw, the OR of its outcodes: 0 for a mesh wholly inside the view volume (the
+    // common case), which lets the front end's classifier skip reading them.
+    g.outcodeUnion.assign(scene.draws.size(), 0);
+    for (size_t r = 0; r < vertexRanges.size(); ++r) g.outcodeUnion[vertexRanges[r].draw] |= rangeCodes[r];
 
     // Triangles of double-sided draws: their facing, which shading reads to turn a back
     // face's normal. Culling needs no table: the front end's classifier (setup_isa.cpp)

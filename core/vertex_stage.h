@@ -50,6 +50,7 @@ struct FrameGeometry {
     // no kOutUnsnappable bit) and the clip outcode (clip.h).
     std::vector<std::vector<SubpixelXY>> snapped;
     std::vector<std::vector<uint32_t>> outcode;
+    std::vector<uint32_t> outcodeUnion;             // per draw: the OR of its vertices' outcodes
     std::vector<uint32_t> drawOfInstance;           // instId -> index in Scene::draws, or kNoId
     std::vector<FrameLight> lights;                 // the default light when the scene has none
     glm::vec3 forward{0.0f, 0.0f, -1.0f};           // camera forward, world

@@ -177,6 +177,42 @@ TEST(SetupClassify, EveryIsaDecidesExactlyAsTheScalarFrontEnd) {
         }
 }
 
+// A draw wholly inside the view volume (every outcode 0) lets the classifier skip reading
+// outcodes: the same survivors and counts as reading the zeros.
+TEST(SetupClassify, NoOutcodesDecidesAsReadingZeroOutcodes) {
+    constexpr size_t kTriangles = 50000;
+    const std::vector<SubpixelXY> snapped = randomVertices(4242, kTriangles);
+    const std::vector<uint32_t> zeros(snapped.size(), 0);
+    std::vector<uint32_t> indices(kTriangles * 3);
+    for (size_t i = 0; i < indices.size(); ++i) indices[i] = uint32_t(i);
+    for (Isa isa : supportedIsas()) {
+        std::vector<uint32_t> survivors[2];
+        SetupClassifyResult results[2];
+        for (int skip = 0; skip < 2; ++skip) {
+            SetupClassifyJob job;
+            job.indices = indices.data();
+            job.first = 0;
+            job.count = uint32_t(kTriangles);
+            job.outcode = skip ? nullptr : zeros.data();
+            job.noOutcodes = skip == 1;
+            job.snapped = snapped.data();
+            job.width = kWidth;
+            job.height = kHeight;
+            job.mirrored = false;
+            job.cullBackFaces = true;
+            survivors[skip].assign(kTriangles + 16, 0);
+            job.survivor = survivors[skip].data();
+            job.result = &results[skip];
+            selectKernels(isa).classifySetup(job);
+            survivors[skip].resize(results[skip].survivors);
+        }
+        EXPECT_GT(results[0].survivors, 1000u) << isaName(isa);
+        EXPECT_EQ(survivors[0], survivors[1]) << isaName(isa);
+        EXPECT_EQ(results[0].culledBack, results[1].culledBack) << isaName(isa);
+        EXPECT_EQ(results[0].noCentre, results[1].noCentre) << isaName(isa);
+    }
+}
+
 }  // namespace
 }  // namespace tessera
 

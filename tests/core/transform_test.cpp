@@ -88,10 +88,27 @@ TEST(TransformKernel, EveryIsaGivesGlmsBitsForRandomPointsAndMatrices) {
             std::vector<SubpixelXY> snap(count, SubpixelXY{-7, -7});
             TransformJob job{&p[0].x, count, &m[0][0], &e[0][0], &planes, W, H,
                              &clip[0].x, &eye[0].x, code.data(), &snap[0].x};
+            // The shading planes and the outcode union, written in the same pass.
+            std::vector<float> planeOut[6];
+            for (int k = 0; k < 6; ++k) planeOut[k].assign(count, -3.0f);
+            for (int k = 0; k < 3; ++k) {
+                job.planeClip[k] = planeOut[k].data();
+                job.planeEye[k] = planeOut[3 + k].data();
+            }
+            uint32_t codeUnion = 0xDEAD;
+            job.outcodeUnion = &codeUnion;
             selectKernels(isa).transformPositions(job);
             EXPECT_TRUE(sameBits(&clip[0].x, &wantClip[0].x, count * 4)) << isaName(isa) << " trial " << trial;
             EXPECT_TRUE(sameBits(&eye[0].x, &wantEye[0].x, count * 3)) << isaName(isa) << " trial " << trial;
             EXPECT_TRUE(code == wantCode) << isaName(isa) << " trial " << trial;
+            uint32_t wantUnion = 0;
+            for (const uint32_t c : wantCode) wantUnion |= c;
+            EXPECT_EQ(codeUnion, wantUnion) << isaName(isa) << " trial " << trial;
+            for (size_t i = 0; i < count; ++i) {
+                const float want[6] = {wantClip[i].x, wantClip[i].y, wantClip[i].w, wantEye[i].x, wantEye[i].y, wantEye[i].z};
+                for (int k = 0; k < 6; ++k)
+                    ASSERT_TRUE(sameBits(&planeOut[k][i], &want[k], 1)) << isaName(isa) << " plane " << k << " vertex " << i;
+            }
             EXPECT_TRUE(sameBits(&snap[0].x, &wantSnap[0].x, count * 2)) << isaName(isa) << " trial " << trial;
         }
     }
