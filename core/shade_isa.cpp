@@ -412,9 +412,18 @@ void shadeBinT(const ShadeBinJob& job) {
                 for (int c = 0; c < n; c += kTileRun) {
                     const int tx = x0 - job.x0 + c;
                     const size_t src = size_t(rowBase + (tx / kTileSize) * kTilePixels + tx % kTileSize);
-                    std::memcpy(instBuf + c, job.tileInstId + src, kTileRun * sizeof(int32_t));
-                    std::memcpy(primBuf + c, job.tilePrimId + src, kTileRun * sizeof(int32_t));
-                    std::memcpy(keyBuf + c, job.tileDepthKey + src, kTileRun * sizeof(double));
+                    if constexpr (kTileRun == kLanes) {
+                        // One run is the whole group: vector copies, so that the vector loads
+                        // of the buffers below forward from stores of the same size (after a
+                        // memcpy's narrower stores they stalled: perf, 10% of this kernel).
+                        storeu(instBuf, vintx::loadu(reinterpret_cast<const int32_t*>(job.tileInstId + src)));
+                        storeu(primBuf, vintx::loadu(reinterpret_cast<const int32_t*>(job.tilePrimId + src)));
+                        storeu(keyBuf, vdoublex::loadu(job.tileDepthKey + src));
+                    } else {
+                        std::memcpy(instBuf + c, job.tileInstId + src, kTileRun * sizeof(int32_t));
+                        std::memcpy(primBuf + c, job.tilePrimId + src, kTileRun * sizeof(int32_t));
+                        std::memcpy(keyBuf + c, job.tileDepthKey + src, kTileRun * sizeof(double));
+                    }
                 }
             } else if (full) {  // ids straight from the VB
                 storeu(instBuf, vintx::loadu(reinterpret_cast<const int32_t*>(job.instId + row)));
