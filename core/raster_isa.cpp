@@ -202,11 +202,17 @@ void rasterBin(const RasterBinJob& job) {
                     if (!bits) continue;
                     // max then min: the key is never NaN, so this is the clamp of depthKeyAt.
                     const vdoublex key = min(max(base + dDx * o.ddx[g] + dDy * o.ddy[g], keyMin), keyMax);
+                    // Read, blend, write: the scratch is this thread's, and vmaskmov stores
+                    // are slow on AMD cores (perf, Triangle.gltf: the raster kernel's top
+                    // samples); the lanes that fail keep their bits.
                     double* depth = job.scratchDepth + tileBase + g * kLanes;
-                    const vmaskx pass = vmaskx::fromBits(bits) & (key > vdoublex::loadu(depth));
-                    store(pass, depth, key);
-                    store(pass, reinterpret_cast<int32_t*>(job.scratchInst) + tileBase + g * kLanes, inst);
-                    store(pass, reinterpret_cast<int32_t*>(job.scratchPrim) + tileBase + g * kLanes, prim);
+                    int32_t* instOut = reinterpret_cast<int32_t*>(job.scratchInst) + tileBase + g * kLanes;
+                    int32_t* primOut = reinterpret_cast<int32_t*>(job.scratchPrim) + tileBase + g * kLanes;
+                    const vdoublex old = vdoublex::loadu(depth);
+                    const vmaskx pass = vmaskx::fromBits(bits) & (key > old);
+                    storeu(depth, select(pass, key, old));
+                    storeu(instOut, select(pass, inst, vintx::loadu(instOut)));
+                    storeu(primOut, select(pass, prim, vintx::loadu(primOut)));
                 }
             }
         }

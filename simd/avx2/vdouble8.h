@@ -51,6 +51,15 @@ TESSERA_FORCEINLINE void store(vmask8 m, double* p, vdouble8 a) {
     _mm256_maskstore_pd(p + 4, _mm256_cvtepi32_epi64(_mm256_extracti128_si256(bits, 1)), a.hi);
 }
 
+/// Lane i = m[i] ? t[i] : f[i] (a blend; with a load and a store, the masked store the
+/// depth test needs without vmaskmov, which is slow on AMD cores).
+TESSERA_FORCEINLINE vdouble8 select(vmask8 m, vdouble8 t, vdouble8 f) {
+    const __m256i bits = m.asInt();
+    const __m256d mLo = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm256_castsi256_si128(bits)));
+    const __m256d mHi = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm256_extracti128_si256(bits, 1)));
+    return {_mm256_blendv_pd(f.lo, t.lo, mLo), _mm256_blendv_pd(f.hi, t.hi, mHi)};
+}
+
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vdouble8 operator+(vdouble8 a, vdouble8 b) {
     return {_mm256_add_pd(a.lo, b.lo), _mm256_add_pd(a.hi, b.hi)};

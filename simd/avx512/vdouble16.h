@@ -50,6 +50,12 @@ TESSERA_FORCEINLINE void store(vmask16 m, double* p, vdouble16 a) {
     _mm512_mask_storeu_pd(p + 8, __mmask8(m.v >> 8), a.hi);
 }
 
+/// Lane i = m[i] ? t[i] : f[i] (a blend; with a load and a store, the masked store the
+/// depth test needs without vmaskmov, which is slow on AMD cores).
+TESSERA_FORCEINLINE vdouble16 select(vmask16 m, vdouble16 t, vdouble16 f) {
+    return {_mm512_mask_blend_pd(__mmask8(m.v & 0xFF), f.lo, t.lo), _mm512_mask_blend_pd(__mmask8(m.v >> 8), f.hi, t.hi)};
+}
+
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vdouble16 operator+(vdouble16 a, vdouble16 b) {
     return {_mm512_add_pd(a.lo, b.lo), _mm512_add_pd(a.hi, b.hi)};

@@ -47,6 +47,13 @@ struct vdouble_n {
             if (m.v[i]) p[i] = a.v[i];
     }
 
+    /// Lane i = m[i] ? t[i] : f[i] (a blend; with a load and a store, the masked store the
+    /// depth test needs without vmaskmov, which is slow on AMD cores).
+    friend TESSERA_FORCEINLINE vdouble_n select(vmask_n<N> m, vdouble_n t, vdouble_n f) {
+        for (int i = 0; i < N; ++i) t.v[i] = m.v[i] ? t.v[i] : f.v[i];
+        return t;
+    }
+
     // --- Arithmetic ---
     friend TESSERA_FORCEINLINE vdouble_n operator+(vdouble_n a, vdouble_n b) {
         for (int i = 0; i < N; ++i) a.v[i] += b.v[i];

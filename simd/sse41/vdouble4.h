@@ -52,6 +52,15 @@ TESSERA_FORCEINLINE void store(vmask4 m, double* p, vdouble4 a) {
     _mm_storeu_pd(p + 2, _mm_blendv_pd(_mm_loadu_pd(p + 2), a.hi, mHi));
 }
 
+/// Lane i = m[i] ? t[i] : f[i] (a blend; with a load and a store, the masked store the
+/// depth test needs without vmaskmov, which is slow on AMD cores).
+TESSERA_FORCEINLINE vdouble4 select(vmask4 m, vdouble4 t, vdouble4 f) {
+    const __m128i bits = m.asInt();
+    const __m128d mLo = _mm_castsi128_pd(_mm_cvtepi32_epi64(bits));
+    const __m128d mHi = _mm_castsi128_pd(_mm_cvtepi32_epi64(_mm_unpackhi_epi64(bits, bits)));
+    return {_mm_blendv_pd(f.lo, t.lo, mLo), _mm_blendv_pd(f.hi, t.hi, mHi)};
+}
+
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vdouble4 operator+(vdouble4 a, vdouble4 b) {
     return {_mm_add_pd(a.lo, b.lo), _mm_add_pd(a.hi, b.hi)};

@@ -111,4 +111,19 @@ TESSERA_ISA_TEST(VDouble, MaskedStoreWritesExactlyTheSetLanes) {
     }
 }
 
+TESSERA_ISA_TEST(VDouble, SelectPicksPerLaneBitForBit) {
+    const Inputs& in = inputs();
+    for (size_t v = 0; v < kInputs / size_t(kLanes); ++v) {
+        alignas(64) double a[kLanes], b[kLanes], got[kLanes];
+        doubleLanes(v, in.fa, a);
+        doubleLanes(v, in.fb, b);
+        const uint32_t bits = in.maskA[v] & uint32_t((1ull << kLanes) - 1);
+        storeu(got, select(vmaskx::fromBits(bits), vdoublex::loadu(a), vdoublex::loadu(b)));
+        for (int l = 0; l < kLanes; ++l) {
+            const double want = (bits >> l) & 1u ? a[l] : b[l];
+            ASSERT_EQ(bitsOfDouble(got[l]), bitsOfDouble(want)) << "vector " << v << " lane " << l;
+        }
+    }
+}
+
 }  // namespace tessera::TESSERA_ISA_NS
