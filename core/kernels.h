@@ -15,9 +15,19 @@
 
 namespace tessera {
 
+/// Where pixel (x, y), counted from a bin's first pixel, sits in the bin's tile-major raster
+/// scratch (below) for a bin `tilesX` tiles wide. (The shading kernel, which reads the
+/// scratch, splits the same formula into a part per row and a part per run of a tile row:
+/// calling this there measured 8% slower on Box.)
+constexpr int tileMajorIndex(int x, int y, int tilesX) {
+    return ((y / kTileSize) * tilesX + x / kTileSize) * kTileSize * kTileSize + (y % kTileSize) * kTileSize +
+           x % kTileSize;
+}
+
 /// One bin's raster job. The kernel rasterizes into `scratch` (tile-major: the bin's tiles
 /// row by row, 64 pixels each, row-major inside a tile, so every SIMD row group is one
-/// contiguous load), then copies the bin out to the row-major visibility buffer.
+/// contiguous load; tileMajorIndex), then copies the bin out to the row-major visibility
+/// buffer.
 struct RasterBinJob {
     RectPx binRect;                 // pixels of this bin, clipped to the image
     const SetupTriangle* const* triangles;  // submission order

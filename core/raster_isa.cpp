@@ -121,10 +121,10 @@ TESSERA_FORCEINLINE void smallTriangle(const RasterBinJob& job, const SetupTrian
         for (int x = area.x0; x < area.x1; ++x) {
             const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
             if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) < 0) continue;
-            const int itx = (x - bin.x0) / kTileSize, ity = (y - bin.y0) / kTileSize;
-            const int tx = bin.x0 + itx * kTileSize, ty = bin.y0 + ity * kTileSize;
+            const int tx = bin.x0 + (x - bin.x0) / kTileSize * kTileSize;
+            const int ty = bin.y0 + (y - bin.y0) / kTileSize * kTileSize;
             const double key = depthKeyAt(t, tx, ty, x, y);
-            const int i = (ity * tilesX + itx) * kTilePixels + (y - ty) * kTileSize + (x - tx);
+            const int i = tileMajorIndex(x - bin.x0, y - bin.y0, tilesX);
             if (key > job.scratchDepth[i]) {
                 job.scratchDepth[i] = key;
                 job.scratchInst[i] = t.instId;
@@ -238,12 +238,10 @@ void rasterBin(const RasterBinJob& job) {
     alignas(64) double rowDepth[kPieceTiles * kTileSize];
     alignas(64) uint32_t rowInst[kPieceTiles * kTileSize], rowPrim[kPieceTiles * kTileSize];
     for (int y = bin.y0; y < bin.y1; ++y) {
-        const int ity = (y - bin.y0) / kTileSize;
-        const int src0 = ity * tilesX * kTilePixels + ((y - bin.y0) % kTileSize) * kTileSize;
         for (int piece = 0; piece < tilesX; piece += kPieceTiles) {
             const int tiles = tilesX - piece < kPieceTiles ? tilesX - piece : kPieceTiles;
             for (int t = 0; t < tiles; ++t) {
-                const int src = src0 + (piece + t) * kTilePixels;
+                const int src = tileMajorIndex((piece + t) * kTileSize, y - bin.y0, tilesX);
                 std::memcpy(rowDepth + t * kTileSize, scratchDepth + src, kTileSize * sizeof(double));
                 std::memcpy(rowInst + t * kTileSize, scratchInst + src, kTileSize * sizeof(uint32_t));
                 std::memcpy(rowPrim + t * kTileSize, scratchPrim + src, kTileSize * sizeof(uint32_t));

@@ -45,6 +45,27 @@ TESSERA_FORCEINLINE vintx edgeAt(const EdgeLanes& e, vintx px, vintx py) {
 TESSERA_FORCEINLINE vintx min3(vintx a, vintx b, vintx c) { return min(min(a, b), c); }
 TESSERA_FORCEINLINE vintx max3(vintx a, vintx b, vintx c) { return max(max(a, b), c); }
 
+// Twice the signed area of the snapped triangle, exact in int32 for spans below 2^kSpanBits
+// (snappedArea2 in snap.h): negative is counter-clockwise on screen.
+TESSERA_FORCEINLINE vintx doubledArea(const vintx x[3], const vintx y[3]) {
+    return (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+}
+
+// Box of pixel centres (x*256 + 128) in [min, max] of the three vertices, as
+// setupSnappedTriangle floors it (an arithmetic shift is floor division by 256), clipped to
+// the viewport: [x0, x1) x [y0, y1).
+struct BoxLanes {
+    vintx x0, y0, x1, y1;
+};
+TESSERA_FORCEINLINE BoxLanes centreBox(const vintx x[3], const vintx y[3], int width, int height) {
+    const vintx minX = min3(x[0], x[1], x[2]), maxX = max3(x[0], x[1], x[2]);
+    const vintx minY = min3(y[0], y[1], y[2]), maxY = max3(y[0], y[1], y[2]);
+    return {max((minX + vintx(kSubpixelScale / 2 - 1)) >> kSubpixelBits, vintx(zero)),
+            max((minY + vintx(kSubpixelScale / 2 - 1)) >> kSubpixelBits, vintx(zero)),
+            min(((maxX - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(width)),
+            min(((maxY - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(height))};
+}
+
 TESSERA_FORCEINLINE vmaskx anyBit(vintx v, uint32_t bits) { return (v & vintx(int32_t(bits))) != vintx(zero); }
 
 // An edge between two vertices beyond the exactness limit that may cross the view: both
@@ -99,20 +120,16 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     // Spans as unsigned: one that wraps past 2^31 stays out of range, as it must.
     const vmaskx inRange = (srl(maxX - minX, kSpanBits) | srl(maxY - minY, kSpanBits)) == vintx(zero);
 
-    // Facing (facing.h): the sign of twice the signed snapped area, exact in int32 within
-    // range (snappedArea2 in snap.h); negative is a front face unless the node is mirrored.
-    const vintx area2 = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+    // Facing (facing.h): the sign of the doubled snapped area, exact within range; negative
+    // is a front face unless the node is mirrored.
+    const vintx area2 = doubledArea(x, y);
     const vmaskx degenerate = area2 == vintx(zero);
     const vmaskx ccw = area2 < vintx(zero);
     const vmaskx back = ~degenerate & (job.mirrored ? ccw : ~ccw);
     const vmaskx culled = job.cullBackFaces ? back : vmaskx(false);
 
-    // Box of pixel centres (x*256 + 128) in [min, max], as setupSnappedTriangle floors it:
-    // an arithmetic shift is floor division by 256. Clipped to the viewport.
-    const vintx bx0 = max((minX + vintx(kSubpixelScale / 2 - 1)) >> kSubpixelBits, vintx(zero));
-    const vintx by0 = max((minY + vintx(kSubpixelScale / 2 - 1)) >> kSubpixelBits, vintx(zero));
-    const vintx bx1 = min(((maxX - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(job.width));
-    const vintx by1 = min(((maxY - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(job.height));
+    const BoxLanes box = centreBox(x, y, job.width, job.height);
+    const vintx bx0 = box.x0, by0 = box.y0, bx1 = box.x1, by1 = box.y1;
     const vmaskx empty = (bx1 <= bx0) | (by1 <= by0);
     const vintx boxPixels = (bx1 - bx0) * (by1 - by0);  // < 2^15 within range
     const vmaskx small = ~empty & (boxPixels <= vintx(int32_t(kSmallBoxPixels)));
@@ -200,14 +217,14 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     const vintx tri3 = tri * vintx(3);
     const int32_t* indices = reinterpret_cast<const int32_t*>(job.indices);
     const int32_t* xy = &job.snapped->x;
+    // Clip x y z w as two pairs: (x, y) and (z, w) of vertex v are pairs 2v and 2v + 1.
+    const int32_t* clipWords = reinterpret_cast<const int32_t*>(job.clip);
     vintx x[3], y[3];
     dvec3x r[3];  // (x, y, w) of each clip-space vertex, in double
     vdoublex z[3] = {vdoublex(0.0), vdoublex(0.0), vdoublex(0.0)};  // orthographic only
     for (int k = 0; k < 3; ++k) {
         const vintx v = gather(indices, tri3 + vintx(k));
         gatherPairs(xy, v, x[k], y[k]);
-        // Clip x y z w as two pairs: (x, y) and (z, w) of vertex v are pairs 2v and 2v + 1.
-        const int32_t* clipWords = reinterpret_cast<const int32_t*>(job.clip);
         vintx cx, cy, cz, cw;
         gatherPairs(clipWords, v + v, cx, cy);
         gatherPairs(clipWords, v + v + vintx(1), cz, cw);
@@ -216,29 +233,26 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     }
 
     // Edges of the clockwise order (swap 1 and 2 where the snapped area is negative), as
-    // makeEdge builds them: a, b and the top-left bias here, c from them in int64 below.
-    const vintx area2 = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
-    const vmaskx ccw = area2 < vintx(zero);
+    // the classifier's makeEdge builds them: a, b and the top-left bias here, c from them
+    // in int64 below.
+    const vmaskx ccw = doubledArea(x, y) < vintx(zero);
     const vintx ex[3] = {x[0], select(ccw, x[2], x[1]), select(ccw, x[1], x[2])};
     const vintx ey[3] = {y[0], select(ccw, y[2], y[1]), select(ccw, y[1], y[2])};
     alignas(64) int32_t edgeA[3][kLanes], edgeB[3][kLanes], edgeX[3][kLanes], edgeY[3][kLanes], bias[3][kLanes];
     for (int k = 0; k < 3; ++k) {
-        const vintx ax = ex[k], ay = ey[k], bx = ex[(k + 1) % 3], by = ey[(k + 1) % 3];
-        const vmaskx topOrLeft = ((ay == by) & (bx > ax)) | (by < ay);
-        store(edgeA[k], ay - by);
-        store(edgeB[k], bx - ax);
-        store(edgeX[k], ax);
-        store(edgeY[k], ay);
-        store(bias[k], select(topOrLeft, vintx(zero), vintx(1)));
+        const EdgeLanes e = makeEdge(ex[k], ey[k], ex[(k + 1) % 3], ey[(k + 1) % 3]);
+        store(edgeA[k], e.a);
+        store(edgeB[k], e.b);
+        store(edgeX[k], e.ax);
+        store(edgeY[k], e.ay);
+        store(bias[k], e.bias);
     }
-    // Box of pixel centres, as the classifier and setupSnappedTriangle floor it.
-    const vintx minX = min(min(x[0], x[1]), x[2]), maxX = max(max(x[0], x[1]), x[2]);
-    const vintx minY = min(min(y[0], y[1]), y[2]), maxY = max(max(y[0], y[1]), y[2]);
+    const BoxLanes centres = centreBox(x, y, job.width, job.height);
     alignas(64) int32_t box[4][kLanes];
-    store(box[0], max((minX + vintx(kSubpixelScale / 2 - 1)) >> kSubpixelBits, vintx(zero)));
-    store(box[1], max((minY + vintx(kSubpixelScale / 2 - 1)) >> kSubpixelBits, vintx(zero)));
-    store(box[2], min(((maxX - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(job.width)));
-    store(box[3], min(((maxY - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(job.height)));
+    store(box[0], centres.x0);
+    store(box[1], centres.y0);
+    store(box[2], centres.x1);
+    store(box[3], centres.y1);
 
     // depthPlaneOf: Cramer's rule over the rows (x_i, y_i, w_i), in glm's operation order.
     const vdoublex det = dotGlm(r[0], crossGlm(r[1], r[2]));

@@ -105,14 +105,16 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     data.materials.push_back(flatMaterial(scene::Material{}));  // glTF's default material
     const uint32_t defaultMaterial = uint32_t(scene.materials.size());
 
-    size_t vertices = 0, indices = 0, triangles = 0;
+    // Vertex bases: the same layout prepareShadeVertexPlanes gives stage 1.
+    const size_t vertices = layOutVertices(scene, data.vertexBase);
+    size_t indices = 0, triangles = 0;
     uint32_t allFlags = 0;
     for (size_t d = 0; d < drawCount; ++d) {
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         const scene::Material& mat = scene.materialOf(draw);
         ShadeDraw& sd = data.draws[d];
-        sd.vertexBase = uint32_t(vertices);
+        sd.vertexBase = data.vertexBase[d];
         sd.indexBase = uint32_t(indices);
         sd.triangleBase = uint32_t(triangles);
         sd.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial;
@@ -120,11 +122,10 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
                    (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? kDrawScalarPath : 0u) |
                    (mat.doubleSided ? kDrawDoubleSided : 0u);
         allFlags |= sd.flags;
-        vertices += prim.positions.size();
         indices += prim.indices.size();
         triangles += prim.triangleCount();
     }
-    const bool anyNormals = !specialise || (allFlags & kDrawHasNormals);  // = anyNormalsIn
+    const bool anyNormals = anyNormalsIn(scene, specialise);
     const bool anyColors = !specialise || (allFlags & kDrawHasColors);
     const bool anyDoubleSided = !specialise || (allFlags & kDrawDoubleSided);
     const bool copyStatic = data.staticFor != &scene || data.staticColors != anyColors;

@@ -68,44 +68,58 @@ TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat16 a, vfloat16 b, vfl
                          _mm512_shuffle_f32x4(v2, v3, 0x88), _mm512_shuffle_f32x4(v2, v3, 0xDD)};
     for (int i = 0; i < 4; ++i) nonTemporal ? _mm512_stream_ps(p + 16 * i, r[i]) : _mm512_storeu_ps(p + 16 * i, r[i]);
 }
+namespace detail {
+// The index vectors of two chained permutex2var (indices 0-15 pick from the first operand,
+// 16-31 from the second), built from the rule they implement rather than written out.
+struct PermutePair {
+    alignas(64) int32_t first[16];
+    alignas(64) int32_t second[16];
+};
+// loadDeinterleave3, plane k: lane e is word 3e + k of v0:v1:v2, picked from v0:v1 where
+// 3e + k < 32, then from v2.
+constexpr PermutePair deinterleave3(int k) {
+    PermutePair p{};
+    for (int e = 0; e < 16; ++e) {
+        const int w = 3 * e + k;
+        p.first[e] = w < 32 ? w : 0;
+        p.second[e] = w < 32 ? e : 16 + (w - 32);
+    }
+    return p;
+}
+// storeInterleaved3, output vector j: word 16j + s is lane (16j + s) / 3 of plane
+// (16j + s) mod 3, picked from a:b, then from c.
+constexpr PermutePair interleave3(int j) {
+    PermutePair p{};
+    for (int s = 0; s < 16; ++s) {
+        const int w = 16 * j + s, plane = w % 3, lane = w / 3;
+        p.first[s] = plane == 0 ? lane : plane == 1 ? 16 + lane : 0;
+        p.second[s] = plane == 2 ? 16 + lane : s;
+    }
+    return p;
+}
+TESSERA_FORCEINLINE __m512 permute2(__m512 x, __m512 y, __m512 z, const PermutePair& p) {
+    const __m512 t = _mm512_permutex2var_ps(x, _mm512_load_si512(p.first), y);
+    return _mm512_permutex2var_ps(t, _mm512_load_si512(p.second), z);
+}
+}  // namespace detail
 /// a[i], b[i], c[i] = p[3i], p[3i + 1], p[3i + 2] for every lane i: 3 * kLanes packed floats
 /// (xyz triples) loaded as three planes, no alignment needed. Plain loads and shuffles on SIMD
 /// ISAs, where a gather of the same floats costs far more. Moves bits only, so it serves
 /// integer triples too (through asInt).
 TESSERA_FORCEINLINE void loadDeinterleave3(const float* p, vfloat16& a, vfloat16& b, vfloat16& c) {
+    static constexpr detail::PermutePair kPlane[3] = {detail::deinterleave3(0), detail::deinterleave3(1),
+                                                      detail::deinterleave3(2)};
     const __m512 v0 = _mm512_loadu_ps(p), v1 = _mm512_loadu_ps(p + 16), v2 = _mm512_loadu_ps(p + 32);
-    // Plane k's lane e is p[3e + k]: picked from v0:v1 where 3e + k < 32, then from v2.
-    alignas(64) static constexpr int32_t kAFrom01[16] = {0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 0, 0, 0, 0, 0};
-    alignas(64) static constexpr int32_t kAWith2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 17, 20, 23, 26, 29};
-    alignas(64) static constexpr int32_t kBFrom01[16] = {1, 4, 7, 10, 13, 16, 19, 22, 25, 28, 31, 0, 0, 0, 0, 0};
-    alignas(64) static constexpr int32_t kBWith2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 18, 21, 24, 27, 30};
-    alignas(64) static constexpr int32_t kCFrom01[16] = {2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 0, 0, 0, 0, 0, 0};
-    alignas(64) static constexpr int32_t kCWith2[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 19, 22, 25, 28, 31};
-    auto plane = [&](const int32_t* from01, const int32_t* with2) {
-        const __m512 t = _mm512_permutex2var_ps(v0, _mm512_load_si512(from01), v1);
-        return _mm512_permutex2var_ps(t, _mm512_load_si512(with2), v2);
-    };
-    a.v = plane(kAFrom01, kAWith2);
-    b.v = plane(kBFrom01, kBWith2);
-    c.v = plane(kCFrom01, kCWith2);
+    a.v = detail::permute2(v0, v1, v2, kPlane[0]);
+    b.v = detail::permute2(v0, v1, v2, kPlane[1]);
+    c.v = detail::permute2(v0, v1, v2, kPlane[2]);
 }
 /// p[3i + 0..2] = a[i], b[i], c[i] for every lane i: three planes stored as xyz triples
 /// (3 * kLanes floats from p, no alignment needed), the inverse of loadDeinterleave3.
 TESSERA_FORCEINLINE void storeInterleaved3(float* p, vfloat16 a, vfloat16 b, vfloat16 c) {
-    // Output float e = 16 j + s is plane e mod 3, lane e / 3: picked from a:b, then from c.
-    alignas(64) static constexpr int32_t kAB0[16] = {0, 16, 0, 1, 17, 0, 2, 18, 0, 3, 19, 0, 4, 20, 0, 5};
-    alignas(64) static constexpr int32_t kWithC0[16] = {0, 1, 16, 3, 4, 17, 6, 7, 18, 9, 10, 19, 12, 13, 20, 15};
-    alignas(64) static constexpr int32_t kAB1[16] = {21, 0, 6, 22, 0, 7, 23, 0, 8, 24, 0, 9, 25, 0, 10, 26};
-    alignas(64) static constexpr int32_t kWithC1[16] = {0, 21, 2, 3, 22, 5, 6, 23, 8, 9, 24, 11, 12, 25, 14, 15};
-    alignas(64) static constexpr int32_t kAB2[16] = {0, 11, 27, 0, 12, 28, 0, 13, 29, 0, 14, 30, 0, 15, 31, 0};
-    alignas(64) static constexpr int32_t kWithC2[16] = {26, 1, 2, 27, 4, 5, 28, 7, 8, 29, 10, 11, 30, 13, 14, 31};
-    auto part = [&](const int32_t* ab, const int32_t* withC) {
-        const __m512 t = _mm512_permutex2var_ps(a.v, _mm512_load_si512(ab), b.v);
-        return _mm512_permutex2var_ps(t, _mm512_load_si512(withC), c.v);
-    };
-    _mm512_storeu_ps(p, part(kAB0, kWithC0));
-    _mm512_storeu_ps(p + 16, part(kAB1, kWithC1));
-    _mm512_storeu_ps(p + 32, part(kAB2, kWithC2));
+    static constexpr detail::PermutePair kOutput[3] = {detail::interleave3(0), detail::interleave3(1),
+                                                       detail::interleave3(2)};
+    for (int j = 0; j < 3; ++j) _mm512_storeu_ps(p + 16 * j, detail::permute2(a.v, b.v, c.v, kOutput[j]));
 }
 /// Writes only the lanes set in `m`; the others are neither written nor fault.
 TESSERA_FORCEINLINE void store(vmask16 m, float* p, vfloat16 a) {
