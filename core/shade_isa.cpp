@@ -138,7 +138,34 @@ struct TriangleLanes {
     vintx flags;       // ShadeDrawFlags
     vintx facing;      // a Facing; 0 (unread) when the frame has no double-sided draw
     MaterialLanes material;
+    // Derived from the above by deriveTriangleTerms, once per triangle where a run of
+    // groups shows one triangle (the per-pixel work below then starts from them).
+    vec3x face;                // face normal towards the front side, -forward if degenerate
+    vmaskx normalsUsable;      // kNormals: the draw has normals, all three nonzero
+    vec3x rDiffuse, rSpecular, ambientEmitted;  // !kColors: the material's terms
 };
+
+// The terms of TriangleLanes that depend on the triangle alone.
+template <bool kColors, bool kNormals>
+TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes& t) {
+    auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
+    const vec3x forward = broadcast3(f.forward);
+    const vec3x& p0 = t.eye[0];
+    vec3x face = cross(t.eye[1] - p0, t.eye[2] - p0);
+    const vmaskx mirrored = (t.flags & vintx(kDrawMirrored)) != vintx(0);
+    face = select3(mirrored, vec3x{-face.x, -face.y, -face.z}, face);
+    t.face = select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
+    if constexpr (kNormals) {
+        const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
+        t.normalsUsable = hasNormals & usable(t.normal[0]) & usable(t.normal[1]) & usable(t.normal[2]);
+    }
+    if constexpr (!kColors) {
+        const MaterialLanes& m = t.material;
+        t.rDiffuse = m.diffuse;
+        t.rSpecular = {m.specular0 + m.specular1.x, m.specular0 + m.specular1.y, m.specular0 + m.specular1.z};
+        t.ambientEmitted = m.ambient * vfloatx(0.05f) + m.emitted;
+    }
+}
 
 // Every lane's triangle is (inst, prim): one draw record, three indices and the vertex
 // streams read once as scalars. The per-lane gathers below read the same elements.
@@ -209,9 +236,10 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
 
 // Colour, shading normal and albedo of the pixels (x0 + lane, y) on their lanes' triangles,
 // into out[0..2], out[4..6], out[7..9] (out[3], alpha, too); lanes off `covered` get zeros.
+// The normal and albedo rows only where `aovs` asks for them (nobody reads them otherwise).
 template <bool kColors, bool kNormals>
 TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vmaskx covered,
-                                       bool doubleSided, float (*out)[kLanes]) {
+                                       bool doubleSided, bool aovs, float (*out)[kLanes]) {
     const vec3x forward = broadcast3(f.forward);
     const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
     // Perspective-correct barycentrics at the pixel centre from the clip-space
@@ -244,26 +272,16 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
     }
     const vfloatx b0 = vfloatx(1.0f) - b1 - b2;
 
-    const vec3x& p0 = t.eye[0];
-    const vec3x& p1 = t.eye[1];
-    const vec3x& p2 = t.eye[2];
-    const vec3x p = p0 * b0 + p1 * b1 + p2 * b2;
+    const vec3x p = t.eye[0] * b0 + t.eye[1] * b1 + t.eye[2] * b2;
 
     // Shading normal: interpolated unit vertex normals when all three are usable,
     // else the face normal (towards the front side); double-sided back faces flip.
-    auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
-    vec3x nInterp{vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)};
-    vmaskx useInterp(false);
+    vec3x nrm = t.face;
     if constexpr (kNormals) {
-        const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
-        nInterp = t.normal[0] * b0 + t.normal[1] * b1 + t.normal[2] * b2;
-        useInterp = hasNormals & usable(t.normal[0]) & usable(t.normal[1]) & usable(t.normal[2]) & usable(nInterp);
+        auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
+        const vec3x nInterp = t.normal[0] * b0 + t.normal[1] * b1 + t.normal[2] * b2;
+        nrm = select3(t.normalsUsable & usable(nInterp), nInterp, t.face);
     }
-    vec3x face = cross(p1 - p0, p2 - p0);
-    const vmaskx mirrored = (t.flags & vintx(kDrawMirrored)) != vintx(0);
-    face = select3(mirrored, vec3x{-face.x, -face.y, -face.z}, face);
-    face = select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
-    vec3x nrm = select3(useInterp, nInterp, face);
     nrm = nrm * (vfloatx(1.0f) / sqrt(dot(nrm, nrm)));
     if (doubleSided) {
         const vmaskx back = t.facing == vintx(1);  // Facing::Back
@@ -276,22 +294,22 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
 
     // Material terms, with COLOR_0 applied per pixel.
     const MaterialLanes& m = t.material;
-    vec3x color{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
+    vec3x rDiffuse = t.rDiffuse, rSpecular = t.rSpecular, rgb = t.ambientEmitted;
     if constexpr (kColors) {
         const vmaskx hasColors = (t.flags & vintx(kDrawHasColors)) != vintx(0);
         const vec3x c = t.color[0] * b0 + t.color[1] * b1 + t.color[2] * b2;
-        color = select3(hasColors, c, color);
+        const vec3x color = select3(hasColors, c, vec3x{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)});
+        rDiffuse = {m.diffuse.x * color.x, m.diffuse.y * color.y, m.diffuse.z * color.z};
+        const vec3x rAmbient{m.ambient.x * color.x, m.ambient.y * color.y, m.ambient.z * color.z};
+        rSpecular = {m.specular0 + m.specular1.x * color.x, m.specular0 + m.specular1.y * color.y,
+                     m.specular0 + m.specular1.z * color.z};
+        rgb = rAmbient * vfloatx(0.05f) + m.emitted;
     }
-    const vec3x rDiffuse{m.diffuse.x * color.x, m.diffuse.y * color.y, m.diffuse.z * color.z};
-    const vec3x rAmbient{m.ambient.x * color.x, m.ambient.y * color.y, m.ambient.z * color.z};
-    const vec3x rSpecular{m.specular0 + m.specular1.x * color.x, m.specular0 + m.specular1.y * color.y,
-                          m.specular0 + m.specular1.z * color.z};
 
     const vec3x toEye = f.perspective ? vec3x{-p.x, -p.y, -p.z} : vec3x{-forward.x, -forward.y, -forward.z};
     const vfloatx eLen = sqrt(dot(toEye, toEye));
     const vmaskx eOk = eLen > vfloatx(0.0f);
     const vec3x e = toEye * (vfloatx(1.0f) / select(eOk, eLen, vfloatx(1.0f)));
-    vec3x rgb = rAmbient * vfloatx(0.05f) + m.emitted;
     for (uint32_t li = 0; li < f.lightCount; ++li) {
         const ShadeLight& L = f.lights[li];
         const vec3x dir = broadcast3(L.direction);
@@ -334,6 +352,7 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
     storeu(out[1], select(covered, finiteOrClamped(rgb.y), vfloatx(0.0f)));
     storeu(out[2], select(covered, finiteOrClamped(rgb.z), vfloatx(0.0f)));
     storeu(out[3], select(covered, vfloatx(1.0f), vfloatx(0.0f)));
+    if (!aovs) return;
     storeu(out[4], select(covered, nrm.x, vfloatx(0.0f)));
     storeu(out[5], select(covered, nrm.y, vfloatx(0.0f)));
     storeu(out[6], select(covered, nrm.z, vfloatx(0.0f)));
@@ -346,6 +365,13 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
 // group reads runs of kTileRun contiguous pixels from it.
 constexpr int kTilePixels = kTileSize * kTileSize;
 constexpr int kTileRun = kLanes < kTileSize ? kLanes : kTileSize;
+
+// The scratch index of the run at x (from the bin's left edge, a multiple of kTileRun) on the
+// row whose first pixel is at rowBase: tileMajorIndex split into a part per row and this.
+TESSERA_FORCEINLINE size_t tileRunIndex(size_t rowBase, int x) {
+    const unsigned ux = unsigned(x);
+    return rowBase + size_t(ux / kTileSize) * kTilePixels + ux % kTileSize;
+}
 
 // Prefetches the index triples of the `count` pixels at inst/prim (VB or scratch entries).
 TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim, int count) {
@@ -385,8 +411,23 @@ void shadeBinT(const ShadeBinJob& job) {
     float* const zOut = job.z;
     float* const normalOut = job.normal;
     float* const albedoOut = job.albedo;
+    const bool aovs = normalOut || albedoOut;
+
+    // The last group's triangle when it was one triangle under every covered lane: the
+    // next group of a big triangle reuses its broadcast data instead of reading it again
+    // (the same values in the same lanes, so the same bits).
+    TriangleLanes lastTriangle{};
+    int32_t lastInst = -1, lastPrim = -1;
 
     for (int y = job.y0; y < job.y1; ++y) {
+        // Row y's first pixel in the raster scratch (tile-major, kernels.h tileMajorIndex).
+        const unsigned ty = unsigned(y - job.y0);
+        const size_t rowBase = size_t(ty / kTileSize) * size_t(job.tilesX) * kTilePixels + (ty % kTileSize) * kTileSize;
+        // Groups step by one vector, so a row's groups are all aligned or all not.
+        const size_t rowStart = size_t(y) * size_t(f.width) + size_t(job.x0);
+        const bool rowAligned =
+            ((reinterpret_cast<uintptr_t>(zOut + rowStart) | reinterpret_cast<uintptr_t>(rgbaOut + rowStart * 4)) &
+             (sizeof(float) * kLanes - 1)) == 0;
         for (int x0 = job.x0; x0 < job.x1; x0 += kLanes) {
             const int n = job.x1 - x0 < kLanes ? job.x1 - x0 : kLanes;
             const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
@@ -395,9 +436,7 @@ void shadeBinT(const ShadeBinJob& job) {
             // lane's draw; a wrong guess costs a useless fetch, nothing more).
             if (x0 + 2 * kLanes <= job.x1) {
                 if (tiled) {  // the next group's first run
-                    const int ty = y - job.y0, tx = x0 - job.x0 + kLanes;
-                    const size_t src = size_t((ty / kTileSize) * job.tilesX * kTilePixels + (ty % kTileSize) * kTileSize +
-                                              (tx / kTileSize) * kTilePixels + tx % kTileSize);
+                    const size_t src = tileRunIndex(rowBase, x0 - job.x0 + kLanes);
                     prefetchIndices(f, job.tileInstId + src, job.tilePrimId + src, kTileRun);
                 } else {
                     prefetchIndices(f, job.instId + row + kLanes, job.primId + row + kLanes, kLanes);
@@ -407,11 +446,8 @@ void shadeBinT(const ShadeBinJob& job) {
             alignas(64) int32_t instBuf[kLanes], primBuf[kLanes];
             alignas(64) double keyBuf[kLanes];
             if (tiled) {  // from the raster scratch: runs of a tile row, 8 pixels at most
-                const int ty = y - job.y0;
-                const int rowBase = (ty / kTileSize) * job.tilesX * kTilePixels + (ty % kTileSize) * kTileSize;
                 for (int c = 0; c < n; c += kTileRun) {
-                    const int tx = x0 - job.x0 + c;
-                    const size_t src = size_t(rowBase + (tx / kTileSize) * kTilePixels + tx % kTileSize);
+                    const size_t src = tileRunIndex(rowBase, x0 - job.x0 + c);
                     if constexpr (kTileRun == kLanes) {
                         // One run is the whole group: vector copies, so that the vector loads
                         // of the buffers below forward from stores of the same size (after a
@@ -448,9 +484,7 @@ void shadeBinT(const ShadeBinJob& job) {
             // streamed where both are vector-aligned (every group of a frame whose width is
             // a multiple of kLanes, the FrameVector arrays being 64-byte aligned), which
             // saves the read for ownership of each line (simd/stream.h has the numbers).
-            const bool nonTemporal =
-                full && ((reinterpret_cast<uintptr_t>(zOut + row) | reinterpret_cast<uintptr_t>(rgbaOut + row * 4)) &
-                         (sizeof(float) * kLanes - 1)) == 0;
+            const bool nonTemporal = full && rowAligned;
 
             // Background only (the common case around a model): zeros and Z = +inf,
             // stored straight, nothing shaded.
@@ -486,16 +520,26 @@ void shadeBinT(const ShadeBinJob& job) {
                     for (int c = 0; c < 10; ++c) storeu(out[c], zeroF);
                     scalarLanes = coveredBits;
                 } else {
-                    TriangleLanes t;
+                    // Two calls of the inlined body: through one pointer to either
+                    // triangle, the gathered path's terms went through memory (5% more
+                    // instructions on the bunny, callgrind).
                     if (oneTriangle) {
-                        broadcastTriangle<kColors, kNormals>(f, firstInst, firstPrim, doubleSided, t);
+                        if (firstInst != lastInst || firstPrim != lastPrim) {
+                            broadcastTriangle<kColors, kNormals>(f, firstInst, firstPrim, doubleSided, lastTriangle);
+                            deriveTriangleTerms<kColors, kNormals>(f, lastTriangle);
+                            lastInst = firstInst;
+                            lastPrim = firstPrim;
+                        }
+                        shadeLanes<kColors, kNormals>(f, lastTriangle, x0, y, covered, doubleSided, aovs, out);
                     } else {
+                        TriangleLanes t;
                         const vintx prim = select(covered, vintx::load(primBuf), vintx(0));
                         gatherTriangles<kColors, kNormals>(f, safeInst, prim, oneDraw, firstInst, doubleSided, t);
+                        deriveTriangleTerms<kColors, kNormals>(f, t);
+                        shadeLanes<kColors, kNormals>(f, t, x0, y, covered, doubleSided, aovs, out);
+                        if (scalarPath && !oneDraw)
+                            scalarLanes = movemask(covered & ((t.flags & vintx(kDrawScalarPath)) != vintx(0)));
                     }
-                    shadeLanes<kColors, kNormals>(f, t, x0, y, covered, doubleSided, out);
-                    if (scalarPath && !oneDraw)
-                        scalarLanes = movemask(covered & ((t.flags & vintx(kDrawScalarPath)) != vintx(0)));
                 }
                 for (uint32_t bits = scalarLanes; bits != 0; bits &= bits - 1) {
                     const int i = __builtin_ctz(bits);
