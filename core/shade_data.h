@@ -2,8 +2,8 @@
 //
 // shade_data.h — the flat, SIMD-friendly form of a frame's shading inputs, built once per
 // frame from FrameGeometry (stage 1) for the per-ISA shading kernel (shade_isa.cpp, stage
-// 6): vertex streams as separate float arrays indexed by a global vertex number, so that
-// any lane can gather any triangle of any draw; materials pre-mapped to Blinn-Phong terms;
+// 6): vertex streams as rows of four floats indexed by a global vertex number, so that
+// any lane can gather any triangle of any draw with one load per row; materials pre-mapped to Blinn-Phong terms;
 // lights as plain records. Plain data: no GLM, no std templates in the POD part.
 #pragma once
 
@@ -54,10 +54,14 @@ using ShadeScalarFn = void (*)(const void* context, uint32_t instId, uint32_t pr
 
 /// Everything the kernel reads. Pointers into ShadeData's vectors (shade_data_build.h).
 struct ShadeFrame {
-    const float *clipX, *clipY, *clipW;              // per global vertex
-    const float *eyeX, *eyeY, *eyeZ;                 // per global vertex, world minus eye
-    const float *normalX, *normalY, *normalZ;        // unit, 0 = unusable
-    const float *colorR, *colorG, *colorB;           // COLOR_0 (1 where absent)
+    // Four floats per global vertex (the fourth unread): a vertex's values of one stream share
+    // a 16-byte row, so a lane reads one row, not three scattered planes. As separate planes
+    // the 9 values of a vertex sat on 9 cache lines, and the 27 gathers of a group of small
+    // triangles were half the shading time of a dense mesh (perf, MetalRoughSpheres).
+    const float* clip;    // x, y, w
+    const float* eye;     // x, y, z: world minus eye
+    const float* normal;  // x, y, z: unit, 0 = unusable
+    const float* color;   // r, g, b: COLOR_0 (1 where absent)
     const uint32_t* indices;                         // global vertex numbers, 3 per triangle
     const int32_t* facing;                           // per global triangle, a Facing
     const ShadeDraw* draws;

@@ -67,11 +67,11 @@ size_t layOutVertices(const scene::Scene& scene, std::vector<uint32_t>& base) {
 }
 
 void sizePlanes(ShadeData& data, size_t vertices, bool anyNormals) {
-    for (auto* v : {&data.clipX, &data.clipY, &data.clipW, &data.eyeX, &data.eyeY, &data.eyeZ})
-        v->resize(std::max<size_t>(vertices, 1));
+    const size_t rows = 4 * std::max<size_t>(vertices, 1);
+    data.clip.resize(rows);
+    data.eye.resize(rows);
     // Vertices without normals keep the 0 (unusable) of the first resize: no pass writes them.
-    for (auto* v : {&data.normalX, &data.normalY, &data.normalZ})
-        v->resize(anyNormals ? std::max<size_t>(vertices, 1) : 1, 0.0f);
+    data.normal.resize(anyNormals ? rows : 4, 0.0f);
 }
 
 }  // namespace
@@ -81,17 +81,9 @@ ShadeVertexPlanes prepareShadeVertexPlanes(const scene::Scene& scene, ShadeData&
     sizePlanes(data, layOutVertices(scene, data.vertexBase), anyNormals);
     ShadeVertexPlanes p;
     p.base = data.vertexBase.data();
-    p.clip[0] = data.clipX.data();
-    p.clip[1] = data.clipY.data();
-    p.clip[2] = data.clipW.data();
-    p.eye[0] = data.eyeX.data();
-    p.eye[1] = data.eyeY.data();
-    p.eye[2] = data.eyeZ.data();
-    if (anyNormals) {
-        p.normal[0] = data.normalX.data();
-        p.normal[1] = data.normalY.data();
-        p.normal[2] = data.normalZ.data();
-    }
+    p.clip = data.clip.data();
+    p.eye = data.eye.data();
+    if (anyNormals) p.normal = data.normal.data();
     return p;
 }
 
@@ -132,8 +124,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     // Streams no draw uses stay one element long (masked lanes gather index 0).
     sizePlanes(data, vertices, anyNormals);
     if (copyStatic) {
-        for (auto* v : {&data.colorR, &data.colorG, &data.colorB})
-            v->assign(anyColors ? std::max<size_t>(vertices, 1) : 1, 1.0f);
+        data.color.assign(anyColors ? 4 * std::max<size_t>(vertices, 1) : 4, 1.0f);
         data.indices.resize(indices);
     }
     // Only the double-sided path of the kernel reads the facing (masked lanes read entry 0).
@@ -157,29 +148,29 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         const ShadeDraw& sd = data.draws[d];
         if (!planesWritten) {
             for (size_t i = i0; i < i1; ++i) {
-                const size_t o = sd.vertexBase + i;
-                data.clipX[o] = g.posClip[d][i].x;
-                data.clipY[o] = g.posClip[d][i].y;
-                data.clipW[o] = g.posClip[d][i].w;
-                data.eyeX[o] = g.posEye[d][i].x;
-                data.eyeY[o] = g.posEye[d][i].y;
-                data.eyeZ[o] = g.posEye[d][i].z;
+                const size_t o = 4 * (sd.vertexBase + i);
+                const glm::vec4& c = g.posClip[d][i];
+                const glm::vec3& e = g.posEye[d][i];
+                const float clip[4] = {c.x, c.y, c.w, 0.0f}, eye[4] = {e.x, e.y, e.z, 0.0f};
+                std::copy(clip, clip + 4, data.clip.begin() + ptrdiff_t(o));
+                std::copy(eye, eye + 4, data.eye.begin() + ptrdiff_t(o));
             }
         }
         // Only the streams this draw has are copied.
         if (anyNormals && !planesWritten)
             for (size_t i = i0; i < i1; ++i) {
                 const bool hasN = i < g.normalWorld[d].size();
-                data.normalX[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].x : 0.0f;
-                data.normalY[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].y : 0.0f;
-                data.normalZ[sd.vertexBase + i] = hasN ? g.normalWorld[d][i].z : 0.0f;
+                const glm::vec3 n = hasN ? g.normalWorld[d][i] : glm::vec3(0.0f);
+                const float row[4] = {n.x, n.y, n.z, 0.0f};
+                std::copy(row, row + 4, data.normal.begin() + ptrdiff_t(4 * (sd.vertexBase + i)));
             }
         if (anyColors && copyStatic)
             for (size_t i = i0; i < i1; ++i) {
                 const bool hasC = i < prim.colors.size();
-                data.colorR[sd.vertexBase + i] = hasC ? prim.colors[i].r : 1.0f;
-                data.colorG[sd.vertexBase + i] = hasC ? prim.colors[i].g : 1.0f;
-                data.colorB[sd.vertexBase + i] = hasC ? prim.colors[i].b : 1.0f;
+                const size_t o = 4 * (sd.vertexBase + i);
+                data.color[o] = hasC ? prim.colors[i].r : 1.0f;
+                data.color[o + 1] = hasC ? prim.colors[i].g : 1.0f;
+                data.color[o + 2] = hasC ? prim.colors[i].b : 1.0f;
             }
     });
     // Triangles: indices (first frame only) and facing (double-sided frames only).
@@ -222,18 +213,10 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     data.scalarContext = {&scene, &g};
 
     ShadeFrame& f = data.frame;
-    f.clipX = data.clipX.data();
-    f.clipY = data.clipY.data();
-    f.clipW = data.clipW.data();
-    f.eyeX = data.eyeX.data();
-    f.eyeY = data.eyeY.data();
-    f.eyeZ = data.eyeZ.data();
-    f.normalX = data.normalX.data();
-    f.normalY = data.normalY.data();
-    f.normalZ = data.normalZ.data();
-    f.colorR = data.colorR.data();
-    f.colorG = data.colorG.data();
-    f.colorB = data.colorB.data();
+    f.clip = data.clip.data();
+    f.eye = data.eye.data();
+    f.normal = data.normal.data();
+    f.color = data.color.data();
     f.indices = data.indices.data();
     f.facing = data.facing.data();
     f.draws = data.draws.data();

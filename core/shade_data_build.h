@@ -19,8 +19,7 @@ namespace tessera {
 
 /// Owns the flat arrays that ShadeFrame points into.
 struct ShadeData {
-    std::vector<float> clipX, clipY, clipW, eyeX, eyeY, eyeZ, normalX, normalY, normalZ;
-    std::vector<float> colorR, colorG, colorB;
+    std::vector<float> clip, eye, normal, color;  // 4 per vertex (ShadeFrame)
     std::vector<uint32_t> indices;
     std::vector<int32_t> facing;
     std::vector<ShadeDraw> draws;
@@ -47,7 +46,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& geometry, Sh
                     bool specialise = true, bool planesWritten = false);
 
 /// Sizes `data`'s flat vertex planes for `scene` and says where transformVertices writes
-/// them in its vertex pass, which saves buildShadeData a copy of 36 bytes a vertex (5.5% of
+/// them in its vertex pass, which saves buildShadeData a copy of 48 bytes a vertex (5.5% of
 /// a 1M-triangle frame at 2 threads, perf). The same `specialise` as buildShadeData's.
 ShadeVertexPlanes prepareShadeVertexPlanes(const scene::Scene& scene, ShadeData& data, bool specialise = true);
 

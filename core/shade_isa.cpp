@@ -51,8 +51,11 @@ TESSERA_FORCEINLINE vec3x cross(const vec3x& a, const vec3x& b) {
 TESSERA_FORCEINLINE vec3x select3(vmaskx m, const vec3x& a, const vec3x& b) {
     return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
 }
-TESSERA_FORCEINLINE vec3x gather3(const float* x, const float* y, const float* z, vintx i) {
-    return {gather(x, i), gather(y, i), gather(z, i)};
+// The x y z of each lane's row of four (shade_data.h).
+TESSERA_FORCEINLINE vec3x gather3(const float* rows, vintx i) {
+    vec3x r;
+    gatherRows3(rows, i, r.x, r.y, r.z);
+    return r;
 }
 TESSERA_FORCEINLINE vec3x broadcast3(const float* v) { return {vfloatx(v[0]), vfloatx(v[1]), vfloatx(v[2])}; }
 TESSERA_FORCEINLINE vfloatx clamp01(vfloatx v) {
@@ -176,18 +179,14 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
     const uint32_t* tri = f.indices + d.indexBase + uint32_t(prim) * 3u;
     const uint32_t v[3] = {d.vertexBase + tri[0], d.vertexBase + tri[1], d.vertexBase + tri[2]};
     for (int k = 0; k < 3; ++k) {
-        t.clipX[k] = vfloatx(f.clipX[v[k]]);
-        t.clipY[k] = vfloatx(f.clipY[v[k]]);
-        t.clipW[k] = vfloatx(f.clipW[v[k]]);
-        t.eye[k] = {vfloatx(f.eyeX[v[k]]), vfloatx(f.eyeY[v[k]]), vfloatx(f.eyeZ[v[k]])};
-        if constexpr (kNormals) {
-            const uint32_t nv = (d.flags & kDrawHasNormals) ? v[k] : 0u;
-            t.normal[k] = {vfloatx(f.normalX[nv]), vfloatx(f.normalY[nv]), vfloatx(f.normalZ[nv])};
-        }
-        if constexpr (kColors) {
-            const uint32_t cv = (d.flags & kDrawHasColors) ? v[k] : 0u;
-            t.color[k] = {vfloatx(f.colorR[cv]), vfloatx(f.colorG[cv]), vfloatx(f.colorB[cv])};
-        }
+        const float* clip = f.clip + 4 * size_t(v[k]);
+        const float* eye = f.eye + 4 * size_t(v[k]);
+        t.clipX[k] = vfloatx(clip[0]);
+        t.clipY[k] = vfloatx(clip[1]);
+        t.clipW[k] = vfloatx(clip[2]);
+        t.eye[k] = broadcast3(eye);
+        if constexpr (kNormals) t.normal[k] = broadcast3(f.normal + 4 * size_t((d.flags & kDrawHasNormals) ? v[k] : 0u));
+        if constexpr (kColors) t.color[k] = broadcast3(f.color + 4 * size_t((d.flags & kDrawHasColors) ? v[k] : 0u));
     }
     t.flags = vintx(int32_t(d.flags));
     t.facing = doubleSided ? vintx(f.facing[d.triangleBase + uint32_t(prim)]) : vintx(0);
@@ -224,12 +223,10 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
     const vmaskx hasColors = (t.flags & vintx(kDrawHasColors)) != vintx(0);
     for (int k = 0; k < 3; ++k) {
         const vintx v = vertexBase + gather(idx, tri + vintx(k));
-        t.clipX[k] = gather(f.clipX, v);
-        t.clipY[k] = gather(f.clipY, v);
-        t.clipW[k] = gather(f.clipW, v);
-        t.eye[k] = gather3(f.eyeX, f.eyeY, f.eyeZ, v);
-        if constexpr (kNormals) t.normal[k] = gather3(f.normalX, f.normalY, f.normalZ, select(hasNormals, v, vintx(0)));
-        if constexpr (kColors) t.color[k] = gather3(f.colorR, f.colorG, f.colorB, select(hasColors, v, vintx(0)));
+        gatherRows3(f.clip, v, t.clipX[k], t.clipY[k], t.clipW[k]);
+        t.eye[k] = gather3(f.eye, v);
+        if constexpr (kNormals) t.normal[k] = gather3(f.normal, select(hasNormals, v, vintx(0)));
+        if constexpr (kColors) t.color[k] = gather3(f.color, select(hasColors, v, vintx(0)));
     }
     t.facing = doubleSided ? gather(f.facing, triBase + prim) : vintx(0);
 }

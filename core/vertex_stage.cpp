@@ -145,12 +145,10 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         }
         if (shadePlanes) {
             const ShadeVertexPlanes& sp = *shadePlanes;
-            const size_t at = sp.base[d] + range.begin;
-            for (int k = 0; k < 3; ++k) {
-                job.planeClip[k] = sp.clip[k] ? sp.clip[k] + at : nullptr;
-                job.planeEye[k] = sp.eye[k] ? sp.eye[k] + at : nullptr;
-                job.planeNormal[k] = sp.normal[k] && job.normalCount ? sp.normal[k] + at : nullptr;
-            }
+            const size_t at = 4 * (sp.base[d] + range.begin);
+            job.planeClip = sp.clip ? sp.clip + at : nullptr;
+            job.planeEye = sp.eye ? sp.eye + at : nullptr;
+            job.planeNormal = sp.normal && job.normalCount ? sp.normal + at : nullptr;
         }
         kernel.transformPositions(job);
     });

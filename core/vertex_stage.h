@@ -61,9 +61,10 @@ struct FrameGeometry {
 /// null normal planes, when no draw has normals) is not written.
 struct ShadeVertexPlanes {
     const uint32_t* base = nullptr;  // per draw
-    float* clip[3] = {nullptr, nullptr, nullptr};    // x, y, w
-    float* eye[3] = {nullptr, nullptr, nullptr};     // x, y, z
-    float* normal[3] = {nullptr, nullptr, nullptr};  // x, y, z
+    // Rows of four floats per vertex (shade_data.h ShadeFrame), the fourth written 0.
+    float* clip = nullptr;    // x, y, w
+    float* eye = nullptr;     // x, y, z
+    float* normal = nullptr;  // x, y, z
 };
 
 /// Computes the camera matrices, per-draw transforms, lights and every clip-space vertex:

@@ -4,6 +4,7 @@
 // TU's vfloatx against vfloat_n<kLanes> on edge and random inputs, bit for bit (fmadd and
 // rcp against their own contracts), plus the documented semantics spelled out.
 #include <sstream>
+#include <vector>
 
 #include "isa_test.h"
 
@@ -121,6 +122,27 @@ TESSERA_ISA_TEST(VFloat, Gather) {
     });
     const vfloatx g = gather(inputs().floatTable, vintx(step) * 3);
     for (int l = 0; l < kLanes; ++l) EXPECT_EQ(bitsOf(g[l]), bitsOf(inputs().floatTable[3 * l]));
+}
+
+TESSERA_ISA_TEST(VFloat, GatherRows3ReadsTheFirstThreeFloatsOfEachRow) {
+    // Rows of four with distinct bit patterns (NaN payloads and -0 included: moved, not
+    // computed), read through indices in any order, repeats and row 0 included.
+    std::vector<float> rows(4 * 64);
+    for (size_t i = 0; i < rows.size(); ++i) rows[i] = __builtin_bit_cast(float, uint32_t(0x7FC00000u + i * 977u));
+    rows[4 * 5 + 1] = -0.0f;
+    alignas(64) int32_t at[kLanes];
+    for (int trial = 0; trial < 4; ++trial) {
+        for (int l = 0; l < kLanes; ++l) at[l] = (l * 37 + trial * 11) % 64;
+        at[kLanes - 1] = trial == 0 ? 0 : at[0];
+        vfloatx a, b, c;
+        gatherRows3(rows.data(), vintx::load(at), a, b, c);
+        for (int l = 0; l < kLanes; ++l) {
+            const size_t r = 4 * size_t(at[l]);
+            EXPECT_EQ(bitsOf(a[l]), bitsOf(rows[r])) << "lane " << l;
+            EXPECT_EQ(bitsOf(b[l]), bitsOf(rows[r + 1])) << "lane " << l;
+            EXPECT_EQ(bitsOf(c[l]), bitsOf(rows[r + 2])) << "lane " << l;
+        }
+    }
 }
 
 TESSERA_ISA_TEST(VFloat, Arithmetic) {
