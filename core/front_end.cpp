@@ -201,7 +201,7 @@ private:
     const scene::Draw& draw_;
     const scene::Primitive& prim_;
     const scene::Material& material_;
-    const std::vector<glm::vec4>& clip_;
+    const std::span<const glm::vec4> clip_;
     const std::vector<SubpixelXY>& snapped_;
     const std::vector<uint32_t>& outcode_;
     const bool noOutcodes_;  // the whole draw is inside the view volume

@@ -70,12 +70,6 @@ struct TransformJob {
     size_t normalCount = 0;
     const double* normalToWorld = nullptr; // 9, column-major
     float* normalWorld = nullptr;          // 3 per vertex
-    // Optional: the same values again as the shading kernel's rows of four (shade_data.h),
-    // written in the same pass, vertex i at floats 4i..4i+3, the fourth 0 (null: not
-    // written). Clip x y w, eye x y z, and the normals (only the first normalCount).
-    float* planeClip = nullptr;
-    float* planeEye = nullptr;
-    float* planeNormal = nullptr;
     uint32_t* outcodeUnion = nullptr;  // out (optional): the OR of every vertex's outcode
 };
 using TransformFn = void (*)(const TransformJob& job);

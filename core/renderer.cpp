@@ -62,11 +62,9 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     const auto t0 = std::chrono::steady_clock::now();
     FrameStats local;
 
-    // Stage 1 writes the shading kernel's vertex planes in its own pass (no copy after it).
-    ShadeVertexPlanes planes;
-    if (targets) planes = prepareShadeVertexPlanes(scene_, shadeData_, options_.specialise);
-    transformVertices(scene_, camera, geometry_, kernels_, targets ? &planes : nullptr);
-    if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise, true);
+    // Shading reads stage 1's vertex streams in place (FrameGeometry's flat arrays).
+    transformVertices(scene_, camera, geometry_, kernels_);
+    if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise);
     local.transformMs = msSince(t0);
 
     const auto t1 = std::chrono::steady_clock::now();

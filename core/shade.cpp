@@ -76,7 +76,7 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
     if (size_t(primId) * 3 + 2 >= prim.indices.size()) return out;
     const uint32_t i0 = prim.indices[primId * 3], i1 = prim.indices[primId * 3 + 1],
                    i2 = prim.indices[primId * 3 + 2];
-    const std::vector<glm::vec4>& clip = g.posClip[d];
+    const std::span<const glm::vec4> clip = g.posClip[d];
 
     // Perspective-correct barycentrics at the pixel centre (shared with every backend).
     const glm::dvec2 uv = barycentricsAt(clip[i0], clip[i1], clip[i2],
@@ -84,7 +84,7 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
     const float b1 = float(uv.x), b2 = float(uv.y), b0 = 1.0f - b1 - b2;
 
     // Eye-relative world position of the point and of the triangle's vertices.
-    const std::vector<glm::vec3>& pos = g.posEye[d];
+    const std::span<const glm::vec3> pos = g.posEye[d];
     const glm::vec3 p0 = pos[i0], p1 = pos[i1], p2 = pos[i2];
     const glm::vec3 p = b0 * p0 + b1 * p1 + b2 * p2;
 
@@ -93,7 +93,7 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
     glm::vec3 n(0.0f);
     bool haveNormal = false;
     if (!g.normalWorld[d].empty()) {
-        const std::vector<glm::vec3>& nw = g.normalWorld[d];
+        const std::span<const glm::vec3> nw = g.normalWorld[d];
         const glm::vec3 n0 = nw[i0], n1 = nw[i1], n2 = nw[i2];
         if (usable(n0) && usable(n1) && usable(n2)) {
             n = b0 * n0 + b1 * n1 + b2 * n2;

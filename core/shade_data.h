@@ -2,7 +2,7 @@
 //
 // shade_data.h — the flat, SIMD-friendly form of a frame's shading inputs, built once per
 // frame from FrameGeometry (stage 1) for the per-ISA shading kernel (shade_isa.cpp, stage
-// 6): vertex streams as rows of four floats indexed by a global vertex number, so that
+// 6): vertex streams as flat arrays of rows indexed by a global vertex number, so that
 // any lane can gather any triangle of any draw with one load per row; materials pre-mapped to Blinn-Phong terms;
 // lights as plain records. Plain data: no GLM, no std templates in the POD part.
 #pragma once
@@ -54,14 +54,15 @@ using ShadeScalarFn = void (*)(const void* context, uint32_t instId, uint32_t pr
 
 /// Everything the kernel reads. Pointers into ShadeData's vectors (shade_data_build.h).
 struct ShadeFrame {
-    // Four floats per global vertex (the fourth unread): a vertex's values of one stream share
-    // a 16-byte row, so a lane reads one row, not three scattered planes. As separate planes
-    // the 9 values of a vertex sat on 9 cache lines, and the 27 gathers of a group of small
-    // triangles were half the shading time of a dense mesh (perf, MetalRoughSpheres).
-    const float* clip;    // x, y, w
-    const float* eye;     // x, y, z: world minus eye
-    const float* normal;  // x, y, z: unit, 0 = unusable
-    const float* color;   // r, g, b: COLOR_0 (1 where absent)
+    // A row per global vertex: a vertex's values of one stream are adjacent, so a lane
+    // reads one row, not three scattered planes. (As separate planes the 9 values of a
+    // vertex sat on 9 cache lines, and the 27 gathers of a group of small triangles were
+    // half the shading time of a dense mesh: perf, MetalRoughSpheres.) The first three are
+    // stage 1's own arrays (FrameGeometry::clipRows, eyeRows, normalRows), read in place.
+    const float* clip;    // 4 a vertex: x, y, z, w
+    const float* eye;     // 3 a vertex: x, y, z, world minus eye; one spare float at the end
+    const float* normal;  // 3 a vertex: x, y, z, unit, 0 = unusable; one spare float
+    const float* color;   // 4 a vertex: r, g, b (COLOR_0, 1 where absent), 1
     const uint32_t* indices;                         // global vertex numbers, 3 per triangle
     const int32_t* facing;                           // per global triangle, a Facing
     const ShadeDraw* draws;

@@ -55,40 +55,9 @@ bool anyNormalsIn(const scene::Scene& scene, bool specialise) {
     return false;
 }
 
-// Per draw, its first vertex in the flat planes; returns the total.
-size_t layOutVertices(const scene::Scene& scene, std::vector<uint32_t>& base) {
-    base.resize(scene.draws.size());
-    size_t vertices = 0;
-    for (size_t d = 0; d < scene.draws.size(); ++d) {
-        base[d] = uint32_t(vertices);
-        vertices += scene.primitives[scene.draws[d].primitive].positions.size();
-    }
-    return vertices;
-}
-
-void sizePlanes(ShadeData& data, size_t vertices, bool anyNormals) {
-    const size_t rows = 4 * std::max<size_t>(vertices, 1);
-    data.clip.resize(rows);
-    data.eye.resize(rows);
-    // Vertices without normals keep the 0 (unusable) of the first resize: no pass writes them.
-    data.normal.resize(anyNormals ? rows : 4, 0.0f);
-}
-
 }  // namespace
 
-ShadeVertexPlanes prepareShadeVertexPlanes(const scene::Scene& scene, ShadeData& data, bool specialise) {
-    const bool anyNormals = anyNormalsIn(scene, specialise);
-    sizePlanes(data, layOutVertices(scene, data.vertexBase), anyNormals);
-    ShadeVertexPlanes p;
-    p.base = data.vertexBase.data();
-    p.clip = data.clip.data();
-    p.eye = data.eye.data();
-    if (anyNormals) p.normal = data.normal.data();
-    return p;
-}
-
-void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise,
-                    bool planesWritten) {
+void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise) {
     const size_t drawCount = scene.draws.size();
     data.draws.resize(drawCount);
     data.materials.clear();
@@ -97,16 +66,15 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     data.materials.push_back(flatMaterial(scene::Material{}));  // glTF's default material
     const uint32_t defaultMaterial = uint32_t(scene.materials.size());
 
-    // Vertex bases: the same layout prepareShadeVertexPlanes gives stage 1.
-    const size_t vertices = layOutVertices(scene, data.vertexBase);
-    size_t indices = 0, triangles = 0;
+    // Global vertex numbers: stage 1's flat layout (FrameGeometry::vertexBase).
+    size_t vertices = 0, indices = 0, triangles = 0;
     uint32_t allFlags = 0;
     for (size_t d = 0; d < drawCount; ++d) {
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         const scene::Material& mat = scene.materialOf(draw);
         ShadeDraw& sd = data.draws[d];
-        sd.vertexBase = data.vertexBase[d];
+        sd.vertexBase = g.vertexBase[d];
         sd.indexBase = uint32_t(indices);
         sd.triangleBase = uint32_t(triangles);
         sd.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial;
@@ -114,6 +82,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
                    (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? kDrawScalarPath : 0u) |
                    (mat.doubleSided ? kDrawDoubleSided : 0u);
         allFlags |= sd.flags;
+        vertices += prim.positions.size();
         indices += prim.indices.size();
         triangles += prim.triangleCount();
     }
@@ -121,8 +90,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     const bool anyColors = !specialise || (allFlags & kDrawHasColors);
     const bool anyDoubleSided = !specialise || (allFlags & kDrawDoubleSided);
     const bool copyStatic = data.staticFor != &scene || data.staticColors != anyColors;
-    // Streams no draw uses stay one element long (masked lanes gather index 0).
-    sizePlanes(data, vertices, anyNormals);
+    // Streams no draw uses stay one row long (masked lanes gather row 0).
     if (copyStatic) {
         data.color.assign(anyColors ? 4 * std::max<size_t>(vertices, 1) : 4, 1.0f);
         data.indices.resize(indices);
@@ -140,30 +108,12 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         const size_t n = scene.primitives[scene.draws[d].primitive].positions.size();
         for (size_t b = 0; b < n; b += kRange) ranges.push_back({d, b, std::min(n, b + kRange)});
     }
-    if (planesWritten && !(anyColors && copyStatic)) ranges.clear();  // nothing to copy
+    if (!(anyColors && copyStatic)) ranges.clear();  // nothing to copy
     parallelFor(size_t(0), ranges.size(), [&](size_t r) {
         const size_t d = ranges[r].draw, i0 = ranges[r].begin, i1 = ranges[r].end;
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         const ShadeDraw& sd = data.draws[d];
-        if (!planesWritten) {
-            for (size_t i = i0; i < i1; ++i) {
-                const size_t o = 4 * (sd.vertexBase + i);
-                const glm::vec4& c = g.posClip[d][i];
-                const glm::vec3& e = g.posEye[d][i];
-                const float clip[4] = {c.x, c.y, c.w, 0.0f}, eye[4] = {e.x, e.y, e.z, 0.0f};
-                std::copy(clip, clip + 4, data.clip.begin() + ptrdiff_t(o));
-                std::copy(eye, eye + 4, data.eye.begin() + ptrdiff_t(o));
-            }
-        }
-        // Only the streams this draw has are copied.
-        if (anyNormals && !planesWritten)
-            for (size_t i = i0; i < i1; ++i) {
-                const bool hasN = i < g.normalWorld[d].size();
-                const glm::vec3 n = hasN ? g.normalWorld[d][i] : glm::vec3(0.0f);
-                const float row[4] = {n.x, n.y, n.z, 0.0f};
-                std::copy(row, row + 4, data.normal.begin() + ptrdiff_t(4 * (sd.vertexBase + i)));
-            }
         if (anyColors && copyStatic)
             for (size_t i = i0; i < i1; ++i) {
                 const bool hasC = i < prim.colors.size();
@@ -213,9 +163,9 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     data.scalarContext = {&scene, &g};
 
     ShadeFrame& f = data.frame;
-    f.clip = data.clip.data();
-    f.eye = data.eye.data();
-    f.normal = data.normal.data();
+    f.clip = &g.clipRows.data()->x;
+    f.eye = &g.eyeRows.data()->x;
+    f.normal = &g.normalRows.data()->x;
     f.color = data.color.data();
     f.indices = data.indices.data();
     f.facing = data.facing.data();

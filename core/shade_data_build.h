@@ -19,11 +19,10 @@ namespace tessera {
 
 /// Owns the flat arrays that ShadeFrame points into.
 struct ShadeData {
-    std::vector<float> clip, eye, normal, color;  // 4 per vertex (ShadeFrame)
+    std::vector<float> color;  // 4 per vertex (ShadeFrame); the other streams are FrameGeometry's
     std::vector<uint32_t> indices;
     std::vector<int32_t> facing;
     std::vector<ShadeDraw> draws;
-    std::vector<uint32_t> vertexBase;  // per draw: its first vertex in the flat planes
     std::vector<ShadeMaterial> materials;
     std::vector<ShadeLight> lights;
     struct ScalarContext {
@@ -37,17 +36,11 @@ struct ShadeData {
     bool staticColors = false;
 };
 
-/// Fills `data` for this frame. `data.frame` points into `data` afterwards: don't copy it.
+/// Fills `data` for this frame. `data.frame` points into `data` and into `geometry` (its
+/// vertex streams, read in place) afterwards: don't copy it, and keep `geometry` alive.
 /// `specialise` = false sets every any* flag (the generic kernel), to measure what the
 /// specialisation saves.
-/// `planesWritten`: stage 1 wrote the clip, eye and normal planes already (through
-/// prepareShadeVertexPlanes and transformVertices), so they are not copied from `geometry`.
 void buildShadeData(const scene::Scene& scene, const FrameGeometry& geometry, ShadeData& data,
-                    bool specialise = true, bool planesWritten = false);
-
-/// Sizes `data`'s flat vertex planes for `scene` and says where transformVertices writes
-/// them in its vertex pass, which saves buildShadeData a copy of 48 bytes a vertex (5.5% of
-/// a 1M-triangle frame at 2 threads, perf). The same `specialise` as buildShadeData's.
-ShadeVertexPlanes prepareShadeVertexPlanes(const scene::Scene& scene, ShadeData& data, bool specialise = true);
+                    bool specialise = true);
 
 }  // namespace tessera

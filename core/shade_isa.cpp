@@ -51,10 +51,12 @@ TESSERA_FORCEINLINE vec3x cross(const vec3x& a, const vec3x& b) {
 TESSERA_FORCEINLINE vec3x select3(vmaskx m, const vec3x& a, const vec3x& b) {
     return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
 }
-// The x y z of each lane's row of four (shade_data.h).
+// The x y z of each lane's row (shade_data.h: kStride floats a vertex).
+template <int kStride>
 TESSERA_FORCEINLINE vec3x gather3(const float* rows, vintx i) {
     vec3x r;
-    gatherRows3(rows, i, r.x, r.y, r.z);
+    vfloatx unused;
+    gatherRows4<kStride>(rows, i, r.x, r.y, r.z, unused);
     return r;
 }
 TESSERA_FORCEINLINE vec3x broadcast3(const float* v) { return {vfloatx(v[0]), vfloatx(v[1]), vfloatx(v[2])}; }
@@ -180,12 +182,11 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
     const uint32_t v[3] = {d.vertexBase + tri[0], d.vertexBase + tri[1], d.vertexBase + tri[2]};
     for (int k = 0; k < 3; ++k) {
         const float* clip = f.clip + 4 * size_t(v[k]);
-        const float* eye = f.eye + 4 * size_t(v[k]);
         t.clipX[k] = vfloatx(clip[0]);
         t.clipY[k] = vfloatx(clip[1]);
-        t.clipW[k] = vfloatx(clip[2]);
-        t.eye[k] = broadcast3(eye);
-        if constexpr (kNormals) t.normal[k] = broadcast3(f.normal + 4 * size_t((d.flags & kDrawHasNormals) ? v[k] : 0u));
+        t.clipW[k] = vfloatx(clip[3]);
+        t.eye[k] = broadcast3(f.eye + 3 * size_t(v[k]));
+        if constexpr (kNormals) t.normal[k] = broadcast3(f.normal + 3 * size_t((d.flags & kDrawHasNormals) ? v[k] : 0u));
         if constexpr (kColors) t.color[k] = broadcast3(f.color + 4 * size_t((d.flags & kDrawHasColors) ? v[k] : 0u));
     }
     t.flags = vintx(int32_t(d.flags));
@@ -223,10 +224,11 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
     const vmaskx hasColors = (t.flags & vintx(kDrawHasColors)) != vintx(0);
     for (int k = 0; k < 3; ++k) {
         const vintx v = vertexBase + gather(idx, tri + vintx(k));
-        gatherRows3(f.clip, v, t.clipX[k], t.clipY[k], t.clipW[k]);
-        t.eye[k] = gather3(f.eye, v);
-        if constexpr (kNormals) t.normal[k] = gather3(f.normal, select(hasNormals, v, vintx(0)));
-        if constexpr (kColors) t.color[k] = gather3(f.color, select(hasColors, v, vintx(0)));
+        vfloatx clipZ;  // unused
+        gatherRows4<4>(f.clip, v, t.clipX[k], t.clipY[k], clipZ, t.clipW[k]);
+        t.eye[k] = gather3<3>(f.eye, v);
+        if constexpr (kNormals) t.normal[k] = gather3<3>(f.normal, select(hasNormals, v, vintx(0)));
+        if constexpr (kColors) t.color[k] = gather3<4>(f.color, select(hasColors, v, vintx(0)));
     }
     t.facing = doubleSided ? gather(f.facing, triBase + prim) : vintx(0);
 }

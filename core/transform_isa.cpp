@@ -33,10 +33,6 @@ TESSERA_FORCEINLINE void transformOne(const TransformJob& job, size_t i) {
     for (int r = 0; r < 3; ++r)
         job.eye[i * 3 + size_t(r)] = (e[r] * p[0] + e[4 + r] * p[1]) + (e[8 + r] * p[2] + e[12 + r] * 1.0f);
     const float* c = job.clip + i * 4;
-    if (job.planeClip)
-        for (int r = 0; r < 4; ++r) job.planeClip[i * 4 + size_t(r)] = r == 3 ? 0.0f : c[r == 2 ? 3 : r];
-    if (job.planeEye)
-        for (int r = 0; r < 4; ++r) job.planeEye[i * 4 + size_t(r)] = r == 3 ? 0.0f : job.eye[i * 3 + size_t(r)];
     uint32_t code = clipOutcode(glm::vec4(c[0], c[1], c[2], c[3]), *job.planes);
     SubpixelXY s{0, 0};
     if (!(code & kOutUnsnappable) && !snapToSubpixel(clipToWindow(c[0], c[1], c[3], job.width, job.height), s))
@@ -59,8 +55,6 @@ TESSERA_FORCEINLINE void normalOne(const TransformJob& job, size_t i) {
     const double len = __builtin_sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     const bool ok = len > 0.0 && len < __builtin_inf();
     for (int r = 0; r < 3; ++r) job.normalWorld[i * 3 + size_t(r)] = ok ? float(n[r] / len) : 0.0f;
-    if (job.planeNormal)
-        for (int r = 0; r < 4; ++r) job.planeNormal[i * 4 + size_t(r)] = r == 3 ? 0.0f : job.normalWorld[i * 3 + size_t(r)];
 }
 
 // normalOne for kLanes normals: the same operations in the same order, lane by lane.
@@ -79,7 +73,6 @@ void transformNormals(const TransformJob& job) {
         vfloatx out[3];
         for (int r = 0; r < 3; ++r) out[r] = select(ok, toFloat(n[r] / len), vfloatx(0.0f));
         storeInterleaved3(job.normalWorld + i * 3, out[0], out[1], out[2]);
-        if (job.planeNormal) storeInterleaved4(job.planeNormal + i * 4, out[0], out[1], out[2], vfloatx(0.0f));
     }
     for (; i < job.normalCount; ++i) normalOne(job, i);
 }
@@ -144,8 +137,6 @@ void transformPositions(const TransformJob& job) {
         vfloatx eye[3];
         for (int r = 0; r < 3; ++r) eye[r] = (e[r] * x + e[4 + r] * y) + (e[8 + r] * z + e[12 + r] * vfloatx(1.0f));
         storeInterleaved3(job.eye + i * 3, eye[0], eye[1], eye[2]);
-        if (job.planeClip) storeInterleaved4(job.planeClip + i * 4, cl[0], cl[1], cl[3], vfloatx(0.0f));
-        if (job.planeEye) storeInterleaved4(job.planeEye + i * 4, eye[0], eye[1], eye[2], vfloatx(0.0f));
         alignas(64) int32_t snapX[kLanes], snapY[kLanes];
         storeu(snapX, sx);
         storeu(snapY, sy);

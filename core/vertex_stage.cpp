@@ -37,6 +37,15 @@ static std::vector<FrameLight> frameLights(const scene::Scene& scene, const glm:
     return out;
 }
 
+void FrameGeometry::rebindSpans(const FrameGeometry& from) {
+    auto rebase = [](auto& spans, auto& rows, const auto& fromRows) {
+        for (auto& s : spans) s = {rows.data() + (s.data() - fromRows.data()), s.size()};
+    };
+    rebase(posClip, clipRows, from.clipRows);
+    rebase(posEye, eyeRows, from.eyeRows);
+    rebase(normalWorld, normalRows, from.normalRows);
+}
+
 FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera,
                                 const KernelTable* kernels) {
     FrameGeometry g;
@@ -69,7 +78,7 @@ std::vector<Range> rangesOf(const scene::Scene& scene, bool triangles) {
 }  // namespace
 
 void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
-                       const KernelTable* kernels, const ShadeVertexPlanes* shadePlanes) {
+                       const KernelTable* kernels) {
     const KernelTable& kernel = kernels ? *kernels : selectKernels();
     g.camera = camera;
     g.matrices = cameraMatrices(camera);
@@ -80,6 +89,22 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     for (const scene::Draw& d : scene.draws) ids = std::max(ids, d.instId + 1);
     g.drawOfInstance.assign(ids, kNoId);
     for (size_t d = 0; d < scene.draws.size(); ++d) g.drawOfInstance[scene.draws[d].instId] = uint32_t(d);
+    // The flat vertex streams: each draw's part, one spare element at the end. Normals only
+    // where some draw has them; a draw's vertices without normals hold zeros (unusable).
+    g.vertexBase.resize(scene.draws.size());
+    size_t vertices = 0;
+    bool anyNormals = false;
+    for (size_t d = 0; d < scene.draws.size(); ++d) {
+        const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
+        g.vertexBase[d] = uint32_t(vertices);
+        vertices += prim.positions.size();
+        anyNormals |= !prim.normals.empty();
+    }
+    // At least one row (masked lanes read row 0), and the spare element.
+    const size_t rows = std::max<size_t>(vertices, 1) + 1;
+    g.clipRows.resize(rows);
+    g.eyeRows.resize(rows);
+    g.normalRows.resize(anyNormals ? rows : 2);
     g.posClip.resize(scene.draws.size());
     g.posEye.resize(scene.draws.size());
     g.normalWorld.resize(scene.draws.size());
@@ -106,9 +131,14 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         // origin loses ~0.6 px; this keeps every clip coordinate within one rounding.
         objectToClip[d] = g.matrices.worldToClip * draw.world;
         const scene::Primitive& prim = scene.primitives[draw.primitive];
-        g.posClip[d].resize(prim.positions.size());
-        g.posEye[d].resize(prim.positions.size());
-        g.normalWorld[d].resize(prim.normals.size());
+        const size_t base = g.vertexBase[d], n = prim.positions.size();
+        g.posClip[d] = std::span<glm::vec4>(g.clipRows.data() + base, n);
+        g.posEye[d] = std::span<glm::vec3>(g.eyeRows.data() + base, n);
+        const size_t normals = std::min(prim.normals.size(), n);
+        g.normalWorld[d] = std::span<glm::vec3>(anyNormals ? g.normalRows.data() + base : g.normalRows.data(), normals);
+        if (anyNormals)
+            std::fill(g.normalRows.begin() + ptrdiff_t(base + normals), g.normalRows.begin() + ptrdiff_t(base + n),
+                      glm::vec3(0.0f));
         g.snapped[d].resize(prim.positions.size());
         g.outcode[d].resize(prim.positions.size());
         g.facing[d].resize(scene.materialOf(draw).doubleSided ? prim.triangleCount() : 0);
@@ -121,7 +151,7 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         const Range& range = vertexRanges[r];
         const size_t d = range.draw;
         const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
-        std::vector<glm::vec4>& out = g.posClip[d];
+        const std::span<glm::vec4> out = g.posClip[d];
         TransformJob job;
         job.positions = &prim.positions[range.begin].x;
         job.count = range.end - range.begin;
@@ -142,13 +172,6 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
             job.normalCount = std::min(range.end, prim.normals.size()) - range.begin;
             job.normalToWorld = &normalToWorld[d][0][0];
             job.normalWorld = &g.normalWorld[d][range.begin].x;
-        }
-        if (shadePlanes) {
-            const ShadeVertexPlanes& sp = *shadePlanes;
-            const size_t at = 4 * (sp.base[d] + range.begin);
-            job.planeClip = sp.clip ? sp.clip + at : nullptr;
-            job.planeEye = sp.eye ? sp.eye + at : nullptr;
-            job.planeNormal = sp.normal && job.normalCount ? sp.normal + at : nullptr;
         }
         kernel.transformPositions(job);
     });

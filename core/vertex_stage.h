@@ -6,6 +6,7 @@
 // Embree reference, so that every backend sees the same float clip-space vertices.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -35,15 +36,25 @@ struct FrameLight {
     float cosOuter = 0.0f, cosInner = 1.0f;
 };
 
-/// Everything per frame that depends on the camera but not on pixels.
-struct FrameGeometry {
+/// Everything per frame that depends on the camera but not on pixels (FrameGeometry below).
+struct FrameGeometryFields {
     CameraSetup camera;
     CameraMatrices matrices;
     std::vector<DrawTransforms> draws;              // parallel to Scene::draws
-    std::vector<std::vector<glm::vec4>> posClip;    // per draw, per vertex
+    // Per vertex of every draw, each stream in one flat array: draw d's vertex i is element
+    // vertexBase[d] + i, so the shading kernel reads the streams in place through one pointer
+    // each (shade_data.h ShadeFrame) and stage 1 writes every value once. The spans are each
+    // draw's part. The arrays end in one spare element (simd gatherRows4 reads a row of
+    // three floats as four).
+    std::vector<uint32_t> vertexBase;                 // per draw
+    std::vector<std::span<glm::vec4>> posClip;        // per draw, per vertex
     // Shading inputs per vertex, computed once per frame instead of once per pixel:
-    std::vector<std::vector<glm::vec3>> posEye;     // world position minus the eye
-    std::vector<std::vector<glm::vec3>> normalWorld;  // unit world normal; (0,0,0) = unusable
+    std::vector<std::span<glm::vec3>> posEye;         // world position minus the eye
+    // Unit world normal, (0,0,0) = unusable; as many as the draw's primitive has normals
+    // (the flat array holds zeros for the other vertices of a draw).
+    std::vector<std::span<glm::vec3>> normalWorld;
+    std::vector<glm::vec4> clipRows;                  // the arrays behind the spans
+    std::vector<glm::vec3> eyeRows, normalRows;
     std::vector<std::vector<uint8_t>> facing;       // per triangle of a double-sided draw
                                                     // (else empty), a Facing (facing.h)
     // Per vertex, for the front end: snapped window position (valid when the outcode has
@@ -56,15 +67,23 @@ struct FrameGeometry {
     glm::vec3 forward{0.0f, 0.0f, -1.0f};           // camera forward, world
 };
 
-/// Where stage 1 also writes the shading kernel's flat vertex planes (shade_data.h), in the
-/// same pass as the AoS outputs: draw d's vertex i at index base[d] + i. A null plane (or
-/// null normal planes, when no draw has normals) is not written.
-struct ShadeVertexPlanes {
-    const uint32_t* base = nullptr;  // per draw
-    // Rows of four floats per vertex (shade_data.h ShadeFrame), the fourth written 0.
-    float* clip = nullptr;    // x, y, w
-    float* eye = nullptr;     // x, y, z
-    float* normal = nullptr;  // x, y, z
+/// The fields, with copies whose spans point into the copy's own arrays (a move keeps the
+/// arrays' buffers, so the spans stay right).
+struct FrameGeometry : FrameGeometryFields {
+    FrameGeometry() = default;
+    FrameGeometry(FrameGeometry&&) = default;
+    FrameGeometry& operator=(FrameGeometry&&) = default;
+    FrameGeometry(const FrameGeometry& o) : FrameGeometryFields(o) { rebindSpans(o); }
+    FrameGeometry& operator=(const FrameGeometry& o) {
+        if (this != &o) {
+            FrameGeometryFields::operator=(o);
+            rebindSpans(o);
+        }
+        return *this;
+    }
+
+private:
+    void rebindSpans(const FrameGeometry& from);
 };
 
 /// Computes the camera matrices, per-draw transforms, lights and every clip-space vertex:
@@ -74,9 +93,8 @@ struct ShadeVertexPlanes {
 /// `kernels` picks the transform kernel (null: selectKernels()).
 FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera,
                                 const KernelTable* kernels = nullptr);
-/// The same into `g`, reusing its buffers from the last frame (no page faults per frame),
-/// and into `planes` where given.
+/// The same into `g`, reusing its buffers from the last frame (no page faults per frame).
 void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
-                       const KernelTable* kernels = nullptr, const ShadeVertexPlanes* planes = nullptr);
+                       const KernelTable* kernels = nullptr);
 
 }  // namespace tessera

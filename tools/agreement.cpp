@@ -39,7 +39,7 @@ bool triangleVertices(const scene::Scene& scene, const FrameGeometry& g, uint32_
     const uint32_t d = g.drawOfInstance[instId];
     const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
     if (size_t(primId) * 3 + 2 >= prim.indices.size()) return false;
-    const std::vector<glm::vec4>& clip = g.posClip[d];
+    const std::span<const glm::vec4> clip = g.posClip[d];
     for (int k = 0; k < 3; ++k) {
         const uint32_t v = prim.indices[size_t(primId) * 3 + size_t(k)];
         if (v >= clip.size()) return false;

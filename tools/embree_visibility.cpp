@@ -119,7 +119,7 @@ EmbreeReference::EmbreeReference(const scene::Scene& scene, const FrameGeometry&
 
         // The shared facing rule on the shared float clip-space vertices decides culling.
         const bool doubleSided = scene.materialOf(draw).doubleSided;
-        const std::vector<glm::vec4>& clip = g.posClip[d];
+        const std::span<const glm::vec4> clip = g.posClip[d];
         auto filter = std::make_unique<FilterData>();
         filter->reject.resize(triangles, 0);
         bool anyRejected = false;

@@ -102,26 +102,28 @@ TESSERA_FORCEINLINE void store(vmask8 m, float* p, vfloat8 a) {
 TESSERA_FORCEINLINE vfloat8 gather(const float* base, vint8 idx) {
     return _mm256_i32gather_ps(base, idx.v, 4);
 }
-/// a[i], b[i], c[i] = base[4 idx[i]], base[4 idx[i] + 1], base[4 idx[i] + 2]: the first three
-/// floats of kLanes rows of four (a vertex's x y z and a pad), every row in range. One load
-/// per row and a transpose on SSE4.1 and AVX2, where that costs a fraction of three 32-bit
-/// gathers; three gathers on AVX-512. Moves bits only.
-TESSERA_FORCEINLINE void gatherRows3(const float* base, vint8 idx, vfloat8& a, vfloat8& b, vfloat8& c) {
+/// a[i], b[i], c[i], d[i] = the four floats at base + kStride * idx[i]: kLanes rows of a
+/// flat per-vertex array (kStride 4: x y z w; 3: x y z and the next row's first float, so
+/// the array needs one readable float after its last row). One unaligned load per row and
+/// a transpose on SSE4.1 and AVX2, a fraction of the micro-ops of three or four 32-bit
+/// gathers; gathers on AVX-512 (those unused compile away). Moves bits only.
+template <int kStride>
+TESSERA_FORCEINLINE void gatherRows4(const float* base, vint8 idx, vfloat8& a, vfloat8& b, vfloat8& c, vfloat8& d) {
     alignas(32) int32_t at[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(at), idx.v);
-    auto row = [&](int l) { return _mm_loadu_ps(base + 4 * size_t(uint32_t(at[l]))); };
+    auto row = [&](int l) { return _mm_loadu_ps(base + kStride * size_t(uint32_t(at[l]))); };
     // Rows l and l + 4 in the two halves, then a 4x4 transpose per half.
     const __m256 r0 = _mm256_insertf128_ps(_mm256_castps128_ps256(row(0)), row(4), 1);
     const __m256 r1 = _mm256_insertf128_ps(_mm256_castps128_ps256(row(1)), row(5), 1);
     const __m256 r2 = _mm256_insertf128_ps(_mm256_castps128_ps256(row(2)), row(6), 1);
     const __m256 r3 = _mm256_insertf128_ps(_mm256_castps128_ps256(row(3)), row(7), 1);
     const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpacklo_ps(r2, r3);  // x0 x1 y0 y1, x2 x3 y2 y3
-    const __m256 t2 = _mm256_unpackhi_ps(r0, r1), t3 = _mm256_unpackhi_ps(r2, r3);  // z0 z1 _ _, z2 z3 _ _
+    const __m256 t2 = _mm256_unpackhi_ps(r0, r1), t3 = _mm256_unpackhi_ps(r2, r3);  // z0 z1 w0 w1, z2 z3 w2 w3
     a.v = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
     b.v = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2));
     c.v = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    d.v = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
 }
-
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vfloat8 operator+(vfloat8 a, vfloat8 b) { return _mm256_add_ps(a.v, b.v); }
 TESSERA_FORCEINLINE vfloat8 operator-(vfloat8 a, vfloat8 b) { return _mm256_sub_ps(a.v, b.v); }

@@ -129,17 +129,20 @@ TESSERA_FORCEINLINE void store(vmask16 m, float* p, vfloat16 a) {
 TESSERA_FORCEINLINE vfloat16 gather(const float* base, vint16 idx) {
     return _mm512_i32gather_ps(idx.v, base, 4);
 }
-/// a[i], b[i], c[i] = base[4 idx[i]], base[4 idx[i] + 1], base[4 idx[i] + 2]: the first three
-/// floats of kLanes rows of four (a vertex's x y z and a pad), every row in range. One load
-/// per row and a transpose on SSE4.1 and AVX2, where that costs a fraction of three 32-bit
-/// gathers; three gathers on AVX-512. Moves bits only.
-TESSERA_FORCEINLINE void gatherRows3(const float* base, vint16 idx, vfloat16& a, vfloat16& b, vfloat16& c) {
-    const __m512i at = _mm512_slli_epi32(idx.v, 2);
+/// a[i], b[i], c[i], d[i] = the four floats at base + kStride * idx[i]: kLanes rows of a
+/// flat per-vertex array (kStride 4: x y z w; 3: x y z and the next row's first float, so
+/// the array needs one readable float after its last row). One unaligned load per row and
+/// a transpose on SSE4.1 and AVX2, a fraction of the micro-ops of three or four 32-bit
+/// gathers; gathers on AVX-512 (those unused compile away). Moves bits only.
+template <int kStride>
+TESSERA_FORCEINLINE void gatherRows4(const float* base, vint16 idx, vfloat16& a, vfloat16& b, vfloat16& c,
+                                     vfloat16& d) {
+    const __m512i at = _mm512_mullo_epi32(idx.v, _mm512_set1_epi32(kStride));
     a.v = _mm512_i32gather_ps(at, base, 4);
     b.v = _mm512_i32gather_ps(at, base + 1, 4);
     c.v = _mm512_i32gather_ps(at, base + 2, 4);
+    d.v = _mm512_i32gather_ps(at, base + 3, 4);
 }
-
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vfloat16 operator+(vfloat16 a, vfloat16 b) { return _mm512_add_ps(a.v, b.v); }
 TESSERA_FORCEINLINE vfloat16 operator-(vfloat16 a, vfloat16 b) { return _mm512_sub_ps(a.v, b.v); }

@@ -257,19 +257,21 @@ TESSERA_FORCEINLINE vfloat_n<N> gather(const float* base, vint_n<N> idx) {
     for (int i = 0; i < N; ++i) r.v[i] = base[idx.v[i]];
     return r;
 }
-/// a[i], b[i], c[i] = base[4 idx[i]], base[4 idx[i] + 1], base[4 idx[i] + 2]: the first three
-/// floats of kLanes rows of four (a vertex's x y z and a pad), every row in range. One load
-/// per row and a transpose on SSE4.1 and AVX2, where that costs a fraction of three 32-bit
-/// gathers; three gathers on AVX-512. Moves bits only.
-template <int N>
-TESSERA_FORCEINLINE void gatherRows3(const float* base, vint_n<N> idx, vfloat_n<N>& a, vfloat_n<N>& b, vfloat_n<N>& c) {
+/// a[i], b[i], c[i], d[i] = the four floats at base + kStride * idx[i]: kLanes rows of a
+/// flat per-vertex array (kStride 4: x y z w; 3: x y z and the next row's first float, so
+/// the array needs one readable float after its last row). One unaligned load per row and
+/// a transpose on SSE4.1 and AVX2, a fraction of the micro-ops of three or four 32-bit
+/// gathers; gathers on AVX-512 (those unused compile away). Moves bits only.
+template <int kStride, int N>
+TESSERA_FORCEINLINE void gatherRows4(const float* base, vint_n<N> idx, vfloat_n<N>& a, vfloat_n<N>& b, vfloat_n<N>& c,
+                                     vfloat_n<N>& d) {
     for (int i = 0; i < N; ++i) {
-        const float* row = base + 4 * size_t(uint32_t(idx.v[i]));
+        const float* row = base + kStride * size_t(uint32_t(idx.v[i]));
         a.v[i] = row[0];
         b.v[i] = row[1];
         c.v[i] = row[2];
+        d.v[i] = row[3];
     }
 }
-
 }  // namespace TESSERA_ISA_NS
 }  // namespace tessera::simd

@@ -99,20 +99,22 @@ TESSERA_FORCEINLINE vfloat4 gather(const float* base, vint4 idx) {
     return _mm_setr_ps(base[_mm_extract_epi32(idx.v, 0)], base[_mm_extract_epi32(idx.v, 1)],
                        base[_mm_extract_epi32(idx.v, 2)], base[_mm_extract_epi32(idx.v, 3)]);
 }
-/// a[i], b[i], c[i] = base[4 idx[i]], base[4 idx[i] + 1], base[4 idx[i] + 2]: the first three
-/// floats of kLanes rows of four (a vertex's x y z and a pad), every row in range. One load
-/// per row and a transpose on SSE4.1 and AVX2, where that costs a fraction of three 32-bit
-/// gathers; three gathers on AVX-512. Moves bits only.
-TESSERA_FORCEINLINE void gatherRows3(const float* base, vint4 idx, vfloat4& a, vfloat4& b, vfloat4& c) {
-    auto row = [&](int l) { return _mm_loadu_ps(base + 4 * size_t(uint32_t(_mm_extract_epi32(idx.v, l)))); };
+/// a[i], b[i], c[i], d[i] = the four floats at base + kStride * idx[i]: kLanes rows of a
+/// flat per-vertex array (kStride 4: x y z w; 3: x y z and the next row's first float, so
+/// the array needs one readable float after its last row). One unaligned load per row and
+/// a transpose on SSE4.1 and AVX2, a fraction of the micro-ops of three or four 32-bit
+/// gathers; gathers on AVX-512 (those unused compile away). Moves bits only.
+template <int kStride>
+TESSERA_FORCEINLINE void gatherRows4(const float* base, vint4 idx, vfloat4& a, vfloat4& b, vfloat4& c, vfloat4& d) {
+    auto row = [&](int l) { return _mm_loadu_ps(base + kStride * size_t(uint32_t(_mm_extract_epi32(idx.v, l)))); };
     const __m128 r0 = row(0), r1 = row(1), r2 = row(2), r3 = row(3);
     const __m128 t0 = _mm_unpacklo_ps(r0, r1), t1 = _mm_unpacklo_ps(r2, r3);  // x0 x1 y0 y1, x2 x3 y2 y3
-    const __m128 t2 = _mm_unpackhi_ps(r0, r1), t3 = _mm_unpackhi_ps(r2, r3);  // z0 z1 _ _, z2 z3 _ _
+    const __m128 t2 = _mm_unpackhi_ps(r0, r1), t3 = _mm_unpackhi_ps(r2, r3);  // z0 z1 w0 w1, z2 z3 w2 w3
     a.v = _mm_movelh_ps(t0, t1);
     b.v = _mm_movehl_ps(t1, t0);
     c.v = _mm_movelh_ps(t2, t3);
+    d.v = _mm_movehl_ps(t3, t2);
 }
-
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vfloat4 operator+(vfloat4 a, vfloat4 b) { return _mm_add_ps(a.v, b.v); }
 TESSERA_FORCEINLINE vfloat4 operator-(vfloat4 a, vfloat4 b) { return _mm_sub_ps(a.v, b.v); }

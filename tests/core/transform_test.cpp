@@ -88,10 +88,7 @@ TEST(TransformKernel, EveryIsaGivesGlmsBitsForRandomPointsAndMatrices) {
             std::vector<SubpixelXY> snap(count, SubpixelXY{-7, -7});
             TransformJob job{&p[0].x, count, &m[0][0], &e[0][0], &planes, W, H,
                              &clip[0].x, &eye[0].x, code.data(), &snap[0].x};
-            // The shading planes and the outcode union, written in the same pass.
-            std::vector<float> planeClip(count * 4, -3.0f), planeEye(count * 4, -3.0f);
-            job.planeClip = planeClip.data();
-            job.planeEye = planeEye.data();
+            // The outcode union, written in the same pass.
             uint32_t codeUnion = 0xDEAD;
             job.outcodeUnion = &codeUnion;
             selectKernels(isa).transformPositions(job);
@@ -101,12 +98,6 @@ TEST(TransformKernel, EveryIsaGivesGlmsBitsForRandomPointsAndMatrices) {
             uint32_t wantUnion = 0;
             for (const uint32_t c : wantCode) wantUnion |= c;
             EXPECT_EQ(codeUnion, wantUnion) << isaName(isa) << " trial " << trial;
-            for (size_t i = 0; i < count; ++i) {  // rows of four, the fourth 0
-                const float wantRowClip[4] = {wantClip[i].x, wantClip[i].y, wantClip[i].w, 0.0f};
-                const float wantRowEye[4] = {wantEye[i].x, wantEye[i].y, wantEye[i].z, 0.0f};
-                ASSERT_TRUE(sameBits(&planeClip[i * 4], wantRowClip, 4)) << isaName(isa) << " clip row " << i;
-                ASSERT_TRUE(sameBits(&planeEye[i * 4], wantRowEye, 4)) << isaName(isa) << " eye row " << i;
-            }
             EXPECT_TRUE(sameBits(&snap[0].x, &wantSnap[0].x, count * 2)) << isaName(isa) << " trial " << trial;
         }
     }
@@ -177,17 +168,10 @@ TEST(TransformKernel, EveryIsaGivesGlmsBitsForNormals) {
             job.normalCount = withNormals;
             job.normalToWorld = &m[0][0];
             job.normalWorld = &got[0].x;
-            std::vector<float> planeNormal(count * 4, -9.0f);  // the shading rows, same pass
-            job.planeNormal = planeNormal.data();
             selectKernels(isa).transformPositions(job);
             EXPECT_TRUE(sameBits(&got[0].x, &want[0].x, withNormals * 3)) << isaName(isa) << " trial " << trial;
             for (size_t i = withNormals; i < count; ++i)
                 EXPECT_EQ(got[i], glm::vec3(-7.0f)) << isaName(isa) << ": wrote past normalCount";
-            for (size_t i = 0; i < count; ++i) {
-                const float wantRow[4] = {want[i].x, want[i].y, want[i].z, 0.0f}, untouched[4] = {-9, -9, -9, -9};
-                ASSERT_TRUE(sameBits(&planeNormal[i * 4], i < withNormals ? wantRow : untouched, 4))
-                    << isaName(isa) << " normal row " << i;
-            }
         }
     }
     EXPECT_GT(zeros, 100);  // both outcomes were compared

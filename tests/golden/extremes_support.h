@@ -76,7 +76,7 @@ inline Facing facingOf(const scene::Scene& scene, const FrontEndFrame& f, const 
     const uint32_t d = f.geometry.drawOfInstance[t.instId];
     const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
     const uint32_t* idx = &prim.indices[size_t(t.primId) * 3];
-    const std::vector<glm::vec4>& clip = f.geometry.posClip[d];
+    const std::span<const glm::vec4> clip = f.geometry.posClip[d];
     return triangleFacing(clip[idx[0]], clip[idx[1]], clip[idx[2]], f.camera.width, f.camera.height,
                           scene.draws[d].mirrored);
 }

@@ -124,25 +124,33 @@ TESSERA_ISA_TEST(VFloat, Gather) {
     for (int l = 0; l < kLanes; ++l) EXPECT_EQ(bitsOf(g[l]), bitsOf(inputs().floatTable[3 * l]));
 }
 
-TESSERA_ISA_TEST(VFloat, GatherRows3ReadsTheFirstThreeFloatsOfEachRow) {
-    // Rows of four with distinct bit patterns (NaN payloads and -0 included: moved, not
-    // computed), read through indices in any order, repeats and row 0 included.
-    std::vector<float> rows(4 * 64);
+// Rows of floats with distinct bit patterns (NaN payloads and -0 included: moved, not
+// computed), read through indices in any order, repeats and row 0 included.
+template <int kStride>
+void expectRowsGathered() {
+    std::vector<float> rows(kStride * 64 + 1);  // the spare float a stride-3 row load reads
     for (size_t i = 0; i < rows.size(); ++i) rows[i] = __builtin_bit_cast(float, uint32_t(0x7FC00000u + i * 977u));
-    rows[4 * 5 + 1] = -0.0f;
+    rows[kStride * 5 + 1] = -0.0f;
     alignas(64) int32_t at[kLanes];
     for (int trial = 0; trial < 4; ++trial) {
         for (int l = 0; l < kLanes; ++l) at[l] = (l * 37 + trial * 11) % 64;
-        at[kLanes - 1] = trial == 0 ? 0 : at[0];
-        vfloatx a, b, c;
-        gatherRows3(rows.data(), vintx::load(at), a, b, c);
+        at[kLanes - 1] = trial == 0 ? 63 : at[0];  // the last row, whose fourth float is the spare
+        at[0] = trial == 1 ? 0 : at[0];
+        vfloatx a, b, c, d;
+        gatherRows4<kStride>(rows.data(), vintx::load(at), a, b, c, d);
         for (int l = 0; l < kLanes; ++l) {
-            const size_t r = 4 * size_t(at[l]);
-            EXPECT_EQ(bitsOf(a[l]), bitsOf(rows[r])) << "lane " << l;
-            EXPECT_EQ(bitsOf(b[l]), bitsOf(rows[r + 1])) << "lane " << l;
-            EXPECT_EQ(bitsOf(c[l]), bitsOf(rows[r + 2])) << "lane " << l;
+            const size_t r = size_t(kStride) * size_t(at[l]);
+            EXPECT_EQ(bitsOf(a[l]), bitsOf(rows[r])) << "stride " << kStride << " lane " << l;
+            EXPECT_EQ(bitsOf(b[l]), bitsOf(rows[r + 1])) << "stride " << kStride << " lane " << l;
+            EXPECT_EQ(bitsOf(c[l]), bitsOf(rows[r + 2])) << "stride " << kStride << " lane " << l;
+            EXPECT_EQ(bitsOf(d[l]), bitsOf(rows[r + 3])) << "stride " << kStride << " lane " << l;
         }
     }
+}
+
+TESSERA_ISA_TEST(VFloat, GatherRows4ReadsFourFloatsAtEachRow) {
+    expectRowsGathered<3>();
+    expectRowsGathered<4>();
 }
 
 TESSERA_ISA_TEST(VFloat, Arithmetic) {
