@@ -68,13 +68,18 @@ TESSERA_FORCEINLINE vint8 gather(const int32_t* base, vint8 idx) {
 /// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
 /// 64-bit gathers and a deinterleave: half the elements of two 32-bit gathers.
 TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint8 idx, vint8& first, vint8& second) {
-    const long long* pairs = reinterpret_cast<const long long*>(base);
-    const __m256i g0 = _mm256_i32gather_epi64(pairs, _mm256_castsi256_si128(idx.v), 8);       // lanes 0-3
-    const __m256i g1 = _mm256_i32gather_epi64(pairs, _mm256_extracti128_si256(idx.v, 1), 8);  // lanes 4-7
-    const __m256i split = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);  // x0 y0 x1 y1 .. -> x0-x3 | y0-y3
-    const __m256i p0 = _mm256_permutevar8x32_epi32(g0, split), p1 = _mm256_permutevar8x32_epi32(g1, split);
-    first.v = _mm256_permute2x128_si256(p0, p1, 0x20);
-    second.v = _mm256_permute2x128_si256(p0, p1, 0x31);
+    alignas(32) int32_t at[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at), idx.v);
+    // Two pairs a register (movq, movhpd), lanes l and l + 4 in the two halves.
+    auto pairs = [&](int l, int m) {
+        const __m128d lo = _mm_castsi128_pd(
+            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + 2 * size_t(uint32_t(at[l])))));
+        return _mm_castpd_ps(_mm_loadh_pd(lo, reinterpret_cast<const double*>(base + 2 * size_t(uint32_t(at[m])))));
+    };
+    const __m256 a = _mm256_insertf128_ps(_mm256_castps128_ps256(pairs(0, 1)), pairs(4, 5), 1);  // x0 y0 x1 y1 | x4 ..
+    const __m256 b = _mm256_insertf128_ps(_mm256_castps128_ps256(pairs(2, 3)), pairs(6, 7), 1);  // x2 y2 x3 y3 | x6 ..
+    first.v = _mm256_castps_si256(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)));
+    second.v = _mm256_castps_si256(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
 }
 
 TESSERA_FORCEINLINE vint8 operator+(vint8 a, vint8 b) { return _mm256_add_epi32(a.v, b.v); }
