@@ -217,19 +217,16 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     const vintx tri3 = tri * vintx(3);
     const int32_t* indices = reinterpret_cast<const int32_t*>(job.indices);
     const int32_t* xy = &job.snapped->x;
-    // Clip x y z w as two pairs: (x, y) and (z, w) of vertex v are pairs 2v and 2v + 1.
-    const int32_t* clipWords = reinterpret_cast<const int32_t*>(job.clip);
     vintx x[3], y[3];
     dvec3x r[3];  // (x, y, w) of each clip-space vertex, in double
     vdoublex z[3] = {vdoublex(0.0), vdoublex(0.0), vdoublex(0.0)};  // orthographic only
     for (int k = 0; k < 3; ++k) {
         const vintx v = gather(indices, tri3 + vintx(k));
         gatherPairs(xy, v, x[k], y[k]);
-        vintx cx, cy, cz, cw;
-        gatherPairs(clipWords, v + v, cx, cy);
-        gatherPairs(clipWords, v + v + vintx(1), cz, cw);
-        r[k] = {toDouble(asFloat(cx)), toDouble(asFloat(cy)), toDouble(asFloat(cw))};
-        if (!job.perspective) z[k] = toDouble(asFloat(cz));
+        vfloatx cx, cy, cz, cw;
+        gatherRows4<4>(job.clip, v, cx, cy, cz, cw);  // one row of x y z w a vertex
+        r[k] = {toDouble(cx), toDouble(cy), toDouble(cw)};
+        if (!job.perspective) z[k] = toDouble(cz);
     }
 
     // Edges of the clockwise order (swap 1 and 2 where the snapped area is negative), as

@@ -63,7 +63,7 @@ struct ShadeFrame {
     const float* eye;     // 3 a vertex: x, y, z, world minus eye; one spare float at the end
     const float* normal;  // 3 a vertex: x, y, z, unit, 0 = unusable; one spare float
     const float* color;   // 4 a vertex: r, g, b (COLOR_0, 1 where absent), 1
-    const uint32_t* indices;                         // global vertex numbers, 3 per triangle
+    const uint32_t* indices;                         // global vertex numbers, 3 per triangle, + 1 spare
     const int32_t* facing;                           // per global triangle, a Facing
     const ShadeDraw* draws;
     const uint32_t* drawOfInstance;                  // instId -> draw, 0xFFFFFFFF = none

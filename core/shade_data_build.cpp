@@ -93,7 +93,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     // Streams no draw uses stay one row long (masked lanes gather row 0).
     if (copyStatic) {
         data.color.assign(anyColors ? 4 * std::max<size_t>(vertices, 1) : 4, 1.0f);
-        data.indices.resize(indices);
+        data.indices.resize(indices + 1);  // the spare entry the kernel's row loads read
     }
     // Only the double-sided path of the kernel reads the facing (masked lanes read entry 0).
     data.facing.resize(anyDoubleSided ? std::max<size_t>(triangles, 1) : 1);

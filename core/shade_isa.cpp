@@ -218,12 +218,14 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         t.flags = gather(drawWords, dw + vintx(4));
         t.material = gatherMaterial(f.materials, gather(drawWords, dw + vintx(3)));
     }
-    const int32_t* idx = reinterpret_cast<const int32_t*>(f.indices);
-    const vintx tri = indexBase + prim * vintx(3);
+    // Each lane's three indices as one row load (ShadeFrame::indices ends in a spare entry).
+    vfloatx index[4];
+    gatherRows4<1>(reinterpret_cast<const float*>(f.indices), indexBase + prim * vintx(3), index[0], index[1],
+                   index[2], index[3]);
     const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
     const vmaskx hasColors = (t.flags & vintx(kDrawHasColors)) != vintx(0);
     for (int k = 0; k < 3; ++k) {
-        const vintx v = vertexBase + gather(idx, tri + vintx(k));
+        const vintx v = vertexBase + asInt(index[k]);
         vfloatx clipZ;  // unused
         gatherRows4<4>(f.clip, v, t.clipX[k], t.clipY[k], clipZ, t.clipW[k]);
         t.eye[k] = gather3<3>(f.eye, v);
