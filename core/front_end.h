@@ -32,7 +32,7 @@ struct FrontEndStats {
 };
 
 /// An allocator whose resize() leaves new elements unwritten instead of zeroing them: the
-/// setup kernels write every field of each record they append, and zeroing 136-byte records
+/// setup kernels write every field of each record they append, and zeroing 112-byte records
 /// first cost 4% of a 1M-triangle frame (perf, MetalRoughSpheresNoTextures, 1 thread).
 /// SetupTriangle is an aggregate, so storage can hold one without a constructor call.
 template <class T>

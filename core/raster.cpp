@@ -33,9 +33,9 @@ uint64_t tileCoverage(const SetupTriangle& tri, const RectPx& tile) {
         for (int x = tile.x0; x < tile.x1; ++x) {
             if ((e[0] | e[1] | e[2]) >= 0)  // no sign bit set: inside all three edges
                 mask |= uint64_t(1) << ((y - tile.y0) * kTileSize + (x - tile.x0));
-            for (int k = 0; k < 3; ++k) e[k] += tri.edge[k].a * kSubpixelScale;
+            for (int k = 0; k < 3; ++k) e[k] += int64_t(tri.edge[k].a) * kSubpixelScale;
         }
-        for (int k = 0; k < 3; ++k) row[k] += tri.edge[k].b * kSubpixelScale;
+        for (int k = 0; k < 3; ++k) row[k] += int64_t(tri.edge[k].b) * kSubpixelScale;
     }
     return mask;
 }

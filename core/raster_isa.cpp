@@ -85,7 +85,7 @@ TESSERA_FORCEINLINE bool coverageSimd(const SetupTriangle& t, int tx, int ty, co
     const int64_t px = pixelCentreFx(tx), py = pixelCentreFx(ty);
     for (int k = 0; k < 3; ++k) {
         const int64_t e = t.edge[k].at(px, py);
-        const int64_t a = t.edge[k].a * kSubpixelScale, b = t.edge[k].b * kSubpixelScale;
+        const int64_t a = int64_t(t.edge[k].a) * kSubpixelScale, b = int64_t(t.edge[k].b) * kSubpixelScale;
         const int64_t reach = (e < 0 ? -e : e) + 7 * ((a < 0 ? -a : a) + (b < 0 ? -b : b));
         if (reach >= (int64_t(1) << 31)) return false;
         e0[k] = int32_t(e);
@@ -157,7 +157,7 @@ void rasterBin(const RasterBinJob& job) {
 
     for (uint32_t n = 0; n < job.triangleCount; ++n) {
         // The records were written by the front end long before (a dense frame's are tens of
-        // MB): fetch a few ahead, all three cache lines of each (136 bytes).
+        // MB): fetch a few ahead, every cache line of each (112 bytes: two or three).
         if (n + kPrefetchAhead < job.triangleCount) {
             const char* ahead = reinterpret_cast<const char*>(job.triangles[n + kPrefetchAhead]);
             __builtin_prefetch(ahead);

@@ -288,7 +288,7 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
         SetupTriangle& t = job.out[written++];
         for (int k = 0; k < 3; ++k) {
             const int64_t ea = edgeA[k][l], eb = edgeB[k][l];
-            t.edge[k] = {ea, eb, -(ea * edgeX[k][l] + eb * edgeY[k][l]) - bias[k][l]};
+            t.edge[k] = {edgeA[k][l], edgeB[k][l], -(ea * edgeX[k][l] + eb * edgeY[k][l]) - bias[k][l]};
         }
         t.bbox = {box[0][l], box[1][l], box[2][l], box[3][l]};
         t.depth = {plane[0][l], plane[1][l], plane[2][l], plane[3][l], plane[4][l]};

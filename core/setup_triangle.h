@@ -13,11 +13,16 @@ namespace tessera {
 
 /// Edge function E(x, y) = a*x + b*y + c over subpixel coordinates, >= 0 inside. `c` has
 /// the top-left rule folded in (minus 1 on edges that are neither top nor left), so that
-/// ">= 0" means "strictly inside, or on a top or left edge" (conventions.md).
+/// ">= 0" means "strictly inside, or on a top or left edge" (conventions.md). `a` and `b`
+/// are differences of two snapped coordinates, within +-2 * kSnapLimitPx * kSubpixelScale
+/// < 2^31 (types.h), so int32 holds them: 16 bytes an edge, not 24 (the records are the
+/// front end's largest memory traffic). Arithmetic with them goes through int64 (`at`).
 struct EdgeEquation {
-    int64_t a = 0, b = 0, c = 0;
-    int64_t at(int64_t xFx, int64_t yFx) const { return a * xFx + b * yFx + c; }
+    int32_t a = 0, b = 0;
+    int64_t c = 0;
+    int64_t at(int64_t xFx, int64_t yFx) const { return int64_t(a) * xFx + int64_t(b) * yFx + c; }
 };
+static_assert(sizeof(EdgeEquation) == 16);
 
 /// The depth key (frame_targets.h) as a plane over window coordinates, from the UNSNAPPED
 /// original triangle: key * w is affine in object space, so key is linear in screen space
@@ -43,6 +48,7 @@ struct SetupTriangle {
     uint32_t instId;
     uint32_t primId;        // index in the source primitive (survives clipping)
 };
+static_assert(sizeof(SetupTriangle) == 112, "no padding: the setup tests compare records byte for byte");
 
 /// Depth key of pixel (x, y) within the tile starting at (tx, ty): the one formula raster
 /// uses (and tests re-evaluate).

@@ -21,9 +21,9 @@ int64_t floorToPixel(int64_t a) { return a >> kSubpixelBits; }
 // E(p) = (bx - ax)(py - ay) - (by - ay)(px - ax): positive on the inside.
 EdgeEquation makeEdge(SubpixelXY a, SubpixelXY b) {
     EdgeEquation e;
-    e.a = int64_t(a.y) - int64_t(b.y);
-    e.b = int64_t(b.x) - int64_t(a.x);
-    e.c = -(e.a * a.x + e.b * a.y);
+    e.a = int32_t(int64_t(a.y) - int64_t(b.y));  // fits: snapped within kSnapLimitPx (types.h)
+    e.b = int32_t(int64_t(b.x) - int64_t(a.x));
+    e.c = -(int64_t(e.a) * a.x + int64_t(e.b) * a.y);
     // Top edge: horizontal, running in +x. Left edge: running in -y (upwards).
     const bool top = a.y == b.y && b.x > a.x;
     const bool left = b.y < a.y;

@@ -21,8 +21,11 @@ static_assert(kTileSize * kTileSize == 64, "tile coverage must fit one uint64_t"
 // every edge value A*x + B*y + C fits int64 with room to spare.
 inline constexpr double kGuardBandPx = 2097152.0;   // 2^21 pixels
 // Snapping accepts a little more than the clip planes promise, for the rounding of
-// vertices that clipping puts exactly on the guard band.
-inline constexpr double kSnapLimitPx = 4194304.0;   // 2^22 pixels
+// vertices that clipping puts exactly on the guard band; and little enough that an edge's
+// a and b (a difference of two snapped coordinates, at most 2 * 3 * 2^28 subpixels) fit
+// int32 (setup_triangle.h EdgeEquation). Exact in float, as the snapping kernels need.
+inline constexpr double kSnapLimitPx = 3145728.0;   // 1.5 * 2^21 pixels
+static_assert(2.0 * kSnapLimitPx * 256.0 < 2147483648.0, "edge coefficients must fit int32");
 
 // Vertices (in front of the eye) farther than this from the window origin are beyond what
 // double-precision clipping keeps exact (it loses ~2^-53 of the distance): a triangle with
