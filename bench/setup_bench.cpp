@@ -120,6 +120,7 @@ void benchRecords(benchmark::State& state, const tessera::KernelTable& kernels, 
     for (auto _ : state) {
         tessera::SetupRecordsJob job;
         job.indices = in.indices.data();
+        job.indexCount = in.indices.size();
         job.triangles = in.all.data();
         job.count = uint32_t(in.all.size());
         job.snapped = in.snapped.data();

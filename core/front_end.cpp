@@ -135,6 +135,7 @@ private:
         out.resize(base + count);  // unwritten (front_end.h): the kernel writes them
         SetupRecordsJob job;
         job.indices = prim_.indices.data();
+        job.indexCount = prim_.indices.size();
         job.triangles = triangles;
         job.count = count;
         job.snapped = snapped_.data();

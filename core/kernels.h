@@ -116,6 +116,7 @@ using SetupClassifyFn = void (*)(const SetupClassifyJob& job);
 /// has fewer than 2^29 vertices (clip coordinates are gathered at 4 * vertex, in int32).
 struct SetupRecordsJob {
     const uint32_t* indices;     // the draw's index list, 3 per triangle
+    size_t indexCount = 0;       // its length (0: unknown; the kernel then gathers indices)
     const uint32_t* triangles;   // triangle numbers, in order
     uint32_t count;
     const SubpixelXY* snapped;   // per vertex

@@ -211,17 +211,30 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     const vintx lane(step);
     const vmaskx valid = lane < vintx(int32_t(count));
     alignas(64) int32_t triBuf[kLanes];
-    for (int l = 0; l < kLanes; ++l)
+    uint32_t lastTri = 0;
+    for (int l = 0; l < kLanes; ++l) {
         triBuf[l] = int32_t(job.triangles[first + (uint32_t(l) < count ? uint32_t(l) : 0u)]);
+        lastTri = uint32_t(triBuf[l]) > lastTri ? uint32_t(triBuf[l]) : lastTri;
+    }
     const vintx tri = vintx::load(triBuf);
     const vintx tri3 = tri * vintx(3);
-    const int32_t* indices = reinterpret_cast<const int32_t*>(job.indices);
+    // Each lane's three indices: one row load, where the fourth word it also reads is
+    // still in the list (the index gathers were most of this kernel's wait on the 4M
+    // height field, perf); else gathers.
+    vintx index[3];
+    if (size_t(lastTri) * 3 + 3 < job.indexCount) {
+        vfloatx row[4];
+        gatherRows4<1>(reinterpret_cast<const float*>(job.indices), tri3, row[0], row[1], row[2], row[3]);
+        for (int k = 0; k < 3; ++k) index[k] = asInt(row[k]);
+    } else {
+        for (int k = 0; k < 3; ++k) index[k] = gather(reinterpret_cast<const int32_t*>(job.indices), tri3 + vintx(k));
+    }
     const int32_t* xy = &job.snapped->x;
     vintx x[3], y[3];
     dvec3x r[3];  // (x, y, w) of each clip-space vertex, in double
     vdoublex z[3] = {vdoublex(0.0), vdoublex(0.0), vdoublex(0.0)};  // orthographic only
     for (int k = 0; k < 3; ++k) {
-        const vintx v = gather(indices, tri3 + vintx(k));
+        const vintx v = index[k];
         gatherPairs(xy, v, x[k], y[k]);
         vfloatx cx, cy, cz, cw;
         gatherRows4<4>(job.clip, v, cx, cy, cz, cw);  // one row of x y z w a vertex

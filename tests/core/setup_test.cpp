@@ -279,10 +279,14 @@ TEST(SetupRecords, EveryIsaBuildsTheScalarRecordsBitForBit) {
         // Some, not all, are dropped as edge-on.
         EXPECT_GT(triangles.size() - expected.size(), 100u) << perspective;
         EXPECT_GT(expected.size(), triangles.size() / 2) << perspective;
+        // Index rows read as one load (the list's length known) and gathered (unknown); the
+        // last triangle, whose row load would read past the list, takes the gathers either way.
+        for (const size_t indexCount : {size_t(0), indices.size()})
         for (Isa isa : supportedIsas()) {
             std::vector<SetupTriangle> got(triangles.size());
             SetupRecordsJob job;
             job.indices = indices.data();
+            job.indexCount = indexCount;
             job.triangles = triangles.data();
             job.count = uint32_t(triangles.size());
             job.snapped = snapped.data();
@@ -297,7 +301,7 @@ TEST(SetupRecords, EveryIsaBuildsTheScalarRecordsBitForBit) {
             for (size_t i = 0; i < expected.size(); ++i)
                 ASSERT_EQ(std::memcmp(&got[i], &expected[i], sizeof(SetupTriangle)), 0)
                     << isaName(isa) << " perspective " << perspective << " record " << i << " (triangle "
-                    << expected[i].primId << ")";
+                    << expected[i].primId << ") index count " << indexCount;
         }
     }
 }
