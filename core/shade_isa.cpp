@@ -147,6 +147,8 @@ struct TriangleLanes {
     // groups shows one triangle (the per-pixel work below then starts from them).
     vec3x face;                // face normal towards the front side, -forward if degenerate
     vmaskx normalsUsable;      // kNormals: the draw has normals, all three nonzero
+    vec3x faceUnit;            // !kNormals: the shading normal, face / |face|,
+    vfloatx faceLen, faceInvN; // its length (~1) and 1 / length (1 where not > 0)
     vec3x rDiffuse, rSpecular, ambientEmitted;  // !kColors: the material's terms
 };
 
@@ -163,6 +165,10 @@ TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes&
     if constexpr (kNormals) {
         const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
         t.normalsUsable = hasNormals & usable(t.normal[0]) & usable(t.normal[1]) & usable(t.normal[2]);
+    } else {  // shadeLanes' normalisation of the face normal, once
+        t.faceUnit = t.face * (vfloatx(1.0f) / sqrt(dot(t.face, t.face)));
+        t.faceLen = sqrt(dot(t.faceUnit, t.faceUnit));
+        t.faceInvN = vfloatx(1.0f) / select(t.faceLen > vfloatx(0.0f), t.faceLen, vfloatx(1.0f));
     }
     if constexpr (!kColors) {
         const MaterialLanes& m = t.material;
@@ -277,21 +283,29 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
 
     // Shading normal: interpolated unit vertex normals when all three are usable,
     // else the face normal (towards the front side); double-sided back faces flip.
-    vec3x nrm = t.face;
+    vec3x nrm;
+    vmaskx nOk;
+    vfloatx invN;
     if constexpr (kNormals) {
         auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
         const vec3x nInterp = t.normal[0] * b0 + t.normal[1] * b1 + t.normal[2] * b2;
         nrm = select3(t.normalsUsable & usable(nInterp), nInterp, t.face);
+        nrm = nrm * (vfloatx(1.0f) / sqrt(dot(nrm, nrm)));
+        const vfloatx nLen = sqrt(dot(nrm, nrm));  // a flip below keeps it
+        nOk = covered & (nLen > vfloatx(0.0f));
+        invN = vfloatx(1.0f) / select(nOk, nLen, vfloatx(1.0f));
+    } else {
+        // The face normal's terms, the same per triangle (deriveTriangleTerms); lanes off
+        // `covered` may differ from the per-pixel form, but nothing of theirs is kept.
+        nrm = t.faceUnit;
+        nOk = covered & (t.faceLen > vfloatx(0.0f));
+        invN = t.faceInvN;
     }
-    nrm = nrm * (vfloatx(1.0f) / sqrt(dot(nrm, nrm)));
     if (doubleSided) {
         const vmaskx back = t.facing == vintx(1);  // Facing::Back
         const vmaskx flip = back & ((t.flags & vintx(kDrawDoubleSided)) != vintx(0));
         nrm = select3(flip, vec3x{-nrm.x, -nrm.y, -nrm.z}, nrm);
     }
-    const vfloatx nLen = sqrt(dot(nrm, nrm));
-    const vmaskx nOk = covered & (nLen > vfloatx(0.0f));
-    const vfloatx invN = vfloatx(1.0f) / select(nOk, nLen, vfloatx(1.0f));
 
     // Material terms, with COLOR_0 applied per pixel.
     const MaterialLanes& m = t.material;
@@ -374,17 +388,32 @@ TESSERA_FORCEINLINE size_t tileRunIndex(size_t rowBase, int x) {
     return rowBase + size_t(ux / kTileSize) * kTilePixels + ux % kTileSize;
 }
 
-// Prefetches the index triples of the `count` pixels at inst/prim (VB or scratch entries).
-TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim, int count) {
-    int l = 0;
-    while (l < count && inst[l] == kNoId) ++l;
-    if (l == count || inst[l] >= f.instanceCount || f.drawOfInstance[inst[l]] == kNoId) return;
+// Prefetches the index triples of the kCount pixels at inst/prim (VB or scratch entries),
+// once per run of equal primitives. The covered lanes come from one vector compare: the
+// lane-by-lane scan for the first of them was 7% of the shading instructions on the
+// Triangle scene, whose groups are mostly background (callgrind).
+template <int kCount>
+TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
+    uint32_t bits;
+    if constexpr (kCount == kLanes) {
+        bits = movemask(vintx::loadu(reinterpret_cast<const int32_t*>(inst)) != vintx(-1));
+    } else {
+        bits = 0;
+        for (int l = 0; l < kCount; ++l) bits |= inst[l] != kNoId ? 1u << l : 0u;
+    }
+    if (bits == 0) return;
+    const uint32_t first = inst[__builtin_ctz(bits)];
+    if (first >= f.instanceCount || f.drawOfInstance[first] == kNoId) return;
     // Addresses as integers: a lane of another draw may point past the array, which is
     // harmless for a prefetch but not for pointer arithmetic.
-    const uintptr_t indices = reinterpret_cast<uintptr_t>(f.indices + f.draws[f.drawOfInstance[inst[l]]].indexBase);
-    for (; l < count; ++l)
-        if (inst[l] != kNoId)
-            __builtin_prefetch(reinterpret_cast<const void*>(indices + uintptr_t(prim[l]) * 3 * sizeof(uint32_t)));
+    const uintptr_t indices = reinterpret_cast<uintptr_t>(f.indices + f.draws[f.drawOfInstance[first]].indexBase);
+    uint32_t last = kNoId;
+    for (; bits != 0; bits &= bits - 1) {
+        const uint32_t p = prim[__builtin_ctz(bits)];
+        if (p == last) continue;
+        __builtin_prefetch(reinterpret_cast<const void*>(indices + uintptr_t(p) * 3 * sizeof(uint32_t)));
+        last = p;
+    }
 }
 
 // A vector of a frame target: streamed (p vector-aligned) or stored normally.
@@ -438,9 +467,9 @@ void shadeBinT(const ShadeBinJob& job) {
             if (x0 + 2 * kLanes <= job.x1) {
                 if (tiled) {  // the next group's first run
                     const size_t src = tileRunIndex(rowBase, x0 - job.x0 + kLanes);
-                    prefetchIndices(f, job.tileInstId + src, job.tilePrimId + src, kTileRun);
+                    prefetchIndices<kTileRun>(f, job.tileInstId + src, job.tilePrimId + src);
                 } else {
-                    prefetchIndices(f, job.instId + row + kLanes, job.primId + row + kLanes, kLanes);
+                    prefetchIndices<kLanes>(f, job.instId + row + kLanes, job.primId + row + kLanes);
                 }
             }
             const bool full = n == kLanes;
