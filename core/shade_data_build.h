@@ -2,10 +2,10 @@
 //
 // shade_data_build.h — builds the flat ShadeFrame (shade_data.h) the shading kernels read,
 // once per frame, from the scene and FrameGeometry (stage 1). Main thread drives it; the
-// per-draw copies run on the pool. Only what the frame needs is copied: colours only for
-// draws with COLOR_0, normals only for draws with normals, facing only for double-sided
-// materials; and what does not depend on the camera (indices, colours) only on the first
-// frame of a scene.
+// per-draw copies run on the pool. The vertex positions and normals are not copied: the
+// kernel reads stage 1's flat arrays in place. Only what the frame needs is copied:
+// colours only for draws with COLOR_0, facing only for double-sided materials; and what
+// does not depend on the camera (indices, colours) only on the first frame of a scene.
 #pragma once
 
 #include <cstdint>
