@@ -11,12 +11,14 @@
 // matrices that under- or overflow included); and transformVertices splits a
 // big mesh into ranges without changing a bit, on any thread count.
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "core/clip.h"
 #include "core/kernels.h"
@@ -207,6 +209,62 @@ TEST(TransformKernel, RangesAndThreadsChangeNoBit) {
             EXPECT_TRUE(g.facing == ref.facing) << isaName(isa) << " " << threads << " threads";
             EXPECT_TRUE(sameBits(g.snapped[0].data(), ref.snapped[0].data(), ref.snapped[0].size()));
         }
+}
+
+// Stage 1's flat vertex streams (FrameGeometry): each draw's span at its vertexBase, a
+// spare element at the end, zeros for vertices without normals; and a copy's spans point
+// into the copy's own arrays (the validation tool keeps a copy past the renderer's life).
+TEST(VertexStage, FlatStreamsLayOutEveryDrawAndCopiesOwnTheirArrays) {
+    scene::Scene s;
+    scene::Primitive withoutNormals = scene::makeCube();
+    withoutNormals.normals.clear();
+    scene::addMesh(s, scene::makeSphere(12, 16));
+    scene::addMesh(s, withoutNormals, glm::translate(glm::dmat4(1.0), glm::dvec3(0.5, 0.0, 0.0)));
+    scene::addMesh(s, scene::makeCube(), glm::translate(glm::dmat4(1.0), glm::dvec3(-0.5, 0.0, 0.0)));
+    const CameraSetup camera = resolveCamera(s, CameraFlags{}, 64, 48);
+    FrameGeometry g;
+    transformVertices(s, camera, g);
+
+    size_t base = 0;
+    for (size_t d = 0; d < s.draws.size(); ++d) {
+        const scene::Primitive& prim = s.primitives[s.draws[d].primitive];
+        ASSERT_EQ(g.vertexBase[d], base);
+        EXPECT_EQ(g.posClip[d].data(), g.clipRows.data() + base);
+        EXPECT_EQ(g.posEye[d].data(), g.eyeRows.data() + base);
+        EXPECT_EQ(g.posClip[d].size(), prim.positions.size());
+        EXPECT_EQ(g.normalWorld[d].size(), prim.normals.size());
+        if (prim.normals.empty()) {
+            for (size_t i = 0; i < prim.positions.size(); ++i)
+                EXPECT_EQ(g.normalRows[base + i], glm::vec3(0.0f)) << "draw " << d << " vertex " << i;
+        } else {
+            EXPECT_EQ(g.normalWorld[d].data(), g.normalRows.data() + base);
+        }
+        base += prim.positions.size();
+    }
+    EXPECT_EQ(g.clipRows.size(), base + 1);  // the spare element
+    EXPECT_EQ(g.eyeRows.size(), base + 1);
+    EXPECT_EQ(g.normalRows.size(), base + 1);
+
+    FrameGeometry copy = g;
+    FrameGeometry assigned;
+    assigned = g;
+    const std::vector<glm::vec4> clipBefore = g.clipRows;
+    std::fill(g.clipRows.begin(), g.clipRows.end(), glm::vec4(-1.0f));  // the original changes
+    std::fill(g.eyeRows.begin(), g.eyeRows.end(), glm::vec3(-1.0f));
+    for (const FrameGeometry* c : {&copy, &assigned})
+        for (size_t d = 0; d < s.draws.size(); ++d) {
+            EXPECT_EQ(c->posClip[d].data(), c->clipRows.data() + c->vertexBase[d]);
+            EXPECT_EQ(c->posEye[d].data(), c->eyeRows.data() + c->vertexBase[d]);
+            if (!c->normalWorld[d].empty()) {
+                EXPECT_EQ(c->normalWorld[d].data(), c->normalRows.data() + c->vertexBase[d]);
+            }
+            EXPECT_EQ(c->posClip[d][0], clipBefore[c->vertexBase[d]]) << "draw " << d;
+            EXPECT_NE(c->posEye[d][0], glm::vec3(-1.0f)) << "draw " << d;
+        }
+    const glm::vec4* arrays = copy.clipRows.data();
+    const FrameGeometry moved = std::move(copy);  // a move keeps the buffers and the spans
+    EXPECT_EQ(moved.clipRows.data(), arrays);
+    EXPECT_EQ(moved.posClip[1].data(), arrays + moved.vertexBase[1]);
 }
 
 }  // namespace
