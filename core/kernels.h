@@ -17,8 +17,8 @@ namespace tessera {
 
 /// Where pixel (x, y), counted from a bin's first pixel, sits in the bin's tile-major raster
 /// scratch (below) for a bin `tilesX` tiles wide. (The shading kernel, which reads the
-/// scratch, splits the same formula into a part per row and a part per run of a tile row:
-/// calling this there measured 8% slower on Box.)
+/// scratch, calls this once per row and adds the part per run of a tile row itself,
+/// tileRunIndex: calling this per row group measured 8% slower on Box.)
 constexpr int tileMajorIndex(int x, int y, int tilesX) {
     return ((y / kTileSize) * tilesX + x / kTileSize) * kTileSize * kTileSize + (y % kTileSize) * kTileSize +
            x % kTileSize;

@@ -211,11 +211,10 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     const vintx lane(step);
     const vmaskx valid = lane < vintx(int32_t(count));
     alignas(64) int32_t triBuf[kLanes];
-    uint32_t lastTri = 0;
-    for (int l = 0; l < kLanes; ++l) {
+    for (int l = 0; l < kLanes; ++l)
         triBuf[l] = int32_t(job.triangles[first + (uint32_t(l) < count ? uint32_t(l) : 0u)]);
-        lastTri = uint32_t(triBuf[l]) > lastTri ? uint32_t(triBuf[l]) : lastTri;
-    }
+    // The triangles are in order: the group's last valid lane has the highest.
+    const uint32_t lastTri = job.triangles[first + (count < uint32_t(kLanes) ? count : uint32_t(kLanes)) - 1];
     const vintx tri = vintx::load(triBuf);
     const vintx tri3 = tri * vintx(3);
     // Each lane's three indices: one row load, where the fourth word it also reads is

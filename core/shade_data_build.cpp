@@ -98,30 +98,28 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     // Only the double-sided path of the kernel reads the facing (masked lanes read entry 0).
     data.facing.resize(anyDoubleSided ? std::max<size_t>(triangles, 1) : 1);
 
-    // Ranges of each draw's vertices, so that one big mesh copies on every worker.
+    // Colours (the only vertex stream copied; first frame only), in ranges of each draw's
+    // vertices, so that one big mesh copies on every worker.
     constexpr size_t kRange = 65536;
     struct Range {
         size_t draw, begin, end;
     };
     std::vector<Range> ranges;
-    for (size_t d = 0; d < drawCount; ++d) {
+    for (size_t d = 0; d < drawCount && anyColors && copyStatic; ++d) {
         const size_t n = scene.primitives[scene.draws[d].primitive].positions.size();
         for (size_t b = 0; b < n; b += kRange) ranges.push_back({d, b, std::min(n, b + kRange)});
     }
-    if (!(anyColors && copyStatic)) ranges.clear();  // nothing to copy
     parallelFor(size_t(0), ranges.size(), [&](size_t r) {
         const size_t d = ranges[r].draw, i0 = ranges[r].begin, i1 = ranges[r].end;
-        const scene::Draw& draw = scene.draws[d];
-        const scene::Primitive& prim = scene.primitives[draw.primitive];
+        const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
         const ShadeDraw& sd = data.draws[d];
-        if (anyColors && copyStatic)
-            for (size_t i = i0; i < i1; ++i) {
-                const bool hasC = i < prim.colors.size();
-                const size_t o = 4 * (sd.vertexBase + i);
-                data.color[o] = hasC ? prim.colors[i].r : 1.0f;
-                data.color[o + 1] = hasC ? prim.colors[i].g : 1.0f;
-                data.color[o + 2] = hasC ? prim.colors[i].b : 1.0f;
-            }
+        for (size_t i = i0; i < i1; ++i) {
+            const bool hasC = i < prim.colors.size();
+            const size_t o = 4 * (sd.vertexBase + i);
+            data.color[o] = hasC ? prim.colors[i].r : 1.0f;
+            data.color[o + 1] = hasC ? prim.colors[i].g : 1.0f;
+            data.color[o + 2] = hasC ? prim.colors[i].b : 1.0f;
+        }
     });
     // Triangles: indices (first frame only) and facing (double-sided frames only).
     if (copyStatic || anyDoubleSided) {

@@ -64,6 +64,10 @@ TESSERA_FORCEINLINE vfloatx clamp01(vfloatx v) {
     v = select(v < vfloatx(0.0f), vfloatx(0.0f), v);
     return select(v > vfloatx(1.0f), vfloatx(1.0f), v);
 }
+// A normal is usable where some component is nonzero (shade.cpp's `usable`).
+TESSERA_FORCEINLINE vmaskx usable(const vec3x& v) {
+    return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f));
+}
 TESSERA_FORCEINLINE vfloatx maxZero(vfloatx v) { return select(v > vfloatx(0.0f), v, vfloatx(0.0f)); }
 
 // Material terms per lane, gathered by material index.
@@ -155,7 +159,6 @@ struct TriangleLanes {
 // The terms of TriangleLanes that depend on the triangle alone.
 template <bool kColors, bool kNormals>
 TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes& t) {
-    auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
     const vec3x forward = broadcast3(f.forward);
     const vec3x& p0 = t.eye[0];
     vec3x face = cross(t.eye[1] - p0, t.eye[2] - p0);
@@ -287,7 +290,6 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
     vmaskx nOk;
     vfloatx invN;
     if constexpr (kNormals) {
-        auto usable = [](const vec3x& v) { return (v.x != vfloatx(0.0f)) | (v.y != vfloatx(0.0f)) | (v.z != vfloatx(0.0f)); };
         const vec3x nInterp = t.normal[0] * b0 + t.normal[1] * b1 + t.normal[2] * b2;
         nrm = select3(t.normalsUsable & usable(nInterp), nInterp, t.face);
         nrm = nrm * (vfloatx(1.0f) / sqrt(dot(nrm, nrm)));
@@ -451,8 +453,7 @@ void shadeBinT(const ShadeBinJob& job) {
 
     for (int y = job.y0; y < job.y1; ++y) {
         // Row y's first pixel in the raster scratch (tile-major, kernels.h tileMajorIndex).
-        const unsigned ty = unsigned(y - job.y0);
-        const size_t rowBase = size_t(ty / kTileSize) * size_t(job.tilesX) * kTilePixels + (ty % kTileSize) * kTileSize;
+        const size_t rowBase = size_t(tileMajorIndex(0, y - job.y0, job.tilesX));
         // Groups step by one vector, so a row's groups are all aligned or all not.
         const size_t rowStart = size_t(y) * size_t(f.width) + size_t(job.x0);
         const bool rowAligned =

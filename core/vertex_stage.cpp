@@ -135,7 +135,7 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         g.posClip[d] = std::span<glm::vec4>(g.clipRows.data() + base, n);
         g.posEye[d] = std::span<glm::vec3>(g.eyeRows.data() + base, n);
         const size_t normals = std::min(prim.normals.size(), n);
-        g.normalWorld[d] = std::span<glm::vec3>(anyNormals ? g.normalRows.data() + base : g.normalRows.data(), normals);
+        g.normalWorld[d] = std::span<glm::vec3>(g.normalRows.data() + (anyNormals ? base : 0), normals);
         if (anyNormals)
             std::fill(g.normalRows.begin() + ptrdiff_t(base + normals), g.normalRows.begin() + ptrdiff_t(base + n),
                       glm::vec3(0.0f));
