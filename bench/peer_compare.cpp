@@ -271,6 +271,7 @@ SceneRow runScene(const PeerOptions& o, const std::string& arg, int threads, int
     }
     Renderer renderer(scene, ro);
     VisibilityBuffer vb;
+    vb.keepDepthKey = false;  // as `tessera render` and `bench`: the contract's targets and ids
     FrameTargets targets;
     FrameStats stats;
     renderer.render(camera, vb, targets, &stats);

@@ -12,11 +12,11 @@
 
 namespace tessera {
 
-void VisibilityBuffer::resize(int w, int h) {
+void VisibilityBuffer::resize(int w, int h, bool withDepthKey) {
     width = w;
     height = h;
     const size_t n = size_t(w) * size_t(h);
-    depthKey.resize(n);
+    depthKey.resize(withDepthKey ? n : 0);
     instId.resize(n);
     primId.resize(n);
 }
@@ -32,7 +32,7 @@ void VisibilityBuffer::clear() {
 void VisibilityBuffer::clear(const RectPx& r) {
     for (int y = r.y0; y < r.y1; ++y) {
         const size_t row = index(r.x0, y), n = size_t(r.x1 - r.x0);
-        simd::streamFill(depthKey.data() + row, n, kBackgroundDepthKey);
+        if (!depthKey.empty()) simd::streamFill(depthKey.data() + row, n, kBackgroundDepthKey);
         simd::streamFill(instId.data() + row, n, kNoId);
         simd::streamFill(primId.data() + row, n, kNoId);
     }

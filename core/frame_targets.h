@@ -36,10 +36,17 @@ struct VisibilityBuffer {
     FrameVector<double> depthKey;
     FrameVector<uint32_t> instId;
     FrameVector<uint32_t> primId;
+    /// Whether Renderer::render keeps the depth keys here. Shading takes each bin's depth
+    /// from the raster scratch and the frame targets carry Z, so a caller that reads only
+    /// the targets and the ids (the render and bench commands, peer_compare) turns this
+    /// off and the frame writes 28 bytes a pixel, the contract's, instead of 36: a fifth
+    /// less memory traffic for an empty frame. Renderer::rasterize keeps them regardless
+    /// (depth is its only output besides the ids), and shadeFrame needs them.
+    bool keepDepthKey = true;
 
-    void resize(int w, int h);
+    void resize(int w, int h, bool withDepthKey = true);  // depthKey empty if !withDepthKey
     void clear();  // background everywhere
-    void clear(const RectPx& r);  // background in `r` only
+    void clear(const RectPx& r);  // background in `r` only (depthKey, if kept, too)
     size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
     bool covered(size_t i) const { return instId[i] != kNoId; }
 };

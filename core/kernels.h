@@ -32,7 +32,8 @@ struct RasterBinJob {
     RectPx binRect;                 // pixels of this bin, clipped to the image
     const SetupTriangle* const* triangles;  // submission order
     uint32_t triangleCount;
-    double* depthKey;               // visibility buffer, row-major, `stride` pixels a row
+    double* depthKey;               // visibility buffer, row-major, `stride` pixels a row;
+                                    // null: the depth keys are not kept (ids only)
     uint32_t* instId;
     uint32_t* primId;
     int stride;

@@ -57,7 +57,7 @@ void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, Visi
     job.binRect = grid.binRect(int(bin % size_t(grid.binsX)), int(bin / size_t(grid.binsX)));
     job.triangles = list.data();
     job.triangleCount = uint32_t(list.size());
-    job.depthKey = vb.depthKey.data();
+    job.depthKey = vb.depthKey.empty() ? nullptr : vb.depthKey.data();  // null: not kept
     job.instId = vb.instId.data();
     job.primId = vb.primId.data();
     job.stride = vb.width;

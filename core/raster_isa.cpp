@@ -242,14 +242,15 @@ void rasterBin(const RasterBinJob& job) {
             const int tiles = tilesX - piece < kPieceTiles ? tilesX - piece : kPieceTiles;
             for (int t = 0; t < tiles; ++t) {
                 const int src = tileMajorIndex((piece + t) * kTileSize, y - bin.y0, tilesX);
-                std::memcpy(rowDepth + t * kTileSize, scratchDepth + src, kTileSize * sizeof(double));
+                if (depthKey) std::memcpy(rowDepth + t * kTileSize, scratchDepth + src, kTileSize * sizeof(double));
                 std::memcpy(rowInst + t * kTileSize, scratchInst + src, kTileSize * sizeof(uint32_t));
                 std::memcpy(rowPrim + t * kTileSize, scratchPrim + src, kTileSize * sizeof(uint32_t));
             }
             const int x = bin.x0 + piece * kTileSize;
             const int n = (bin.x1 - x) < tiles * kTileSize ? bin.x1 - x : tiles * kTileSize;
             const size_t dst = size_t(y) * stride + size_t(x);
-            streamRow(reinterpret_cast<float*>(depthKey + dst), reinterpret_cast<const float*>(rowDepth), 2 * n);
+            if (depthKey)
+                streamRow(reinterpret_cast<float*>(depthKey + dst), reinterpret_cast<const float*>(rowDepth), 2 * n);
             streamRow(reinterpret_cast<float*>(instId + dst), reinterpret_cast<const float*>(rowInst), n);
             streamRow(reinterpret_cast<float*>(primId + dst), reinterpret_cast<const float*>(rowPrim), n);
         }

@@ -72,7 +72,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     local.frontEndMs = msSince(t1);
 
     const auto t2 = std::chrono::steady_clock::now();
-    vb.resize(camera.width, camera.height);
+    vb.resize(camera.width, camera.height, vb.keepDepthKey || !targets);
     if (targets) targets->resize(camera.width, camera.height, options_.normalLayer, options_.albedoLayer);
     parallelFor(size_t(0), grid_.binCount(), [&](size_t bin) {
         const RectPx rect = grid_.binRect(int(bin % size_t(grid_.binsX)), int(bin / size_t(grid_.binsX)));
@@ -97,6 +97,8 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
 void shadeFrame(const scene::Scene& scene, const FrameGeometry& geometry,
                 const VisibilityBuffer& vb, FrameTargets& targets, int binSize,
                 std::optional<Isa> isa) {
+    if (vb.depthKey.size() != vb.instId.size())
+        throw std::invalid_argument("shadeFrame: the visibility buffer has no depth keys (keepDepthKey was off)");
     const KernelTable& kernels = selectKernels(isa);
     ShadeData data;
     buildShadeData(scene, geometry, data);

@@ -8,6 +8,7 @@
 #include <cfloat>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "core/barycentrics.h"
 #include "core/blinn_phong.h"
@@ -158,6 +159,8 @@ void shadeRectKernel(const KernelTable& kernels, const ShadeFrame& frame, const 
 
 void shadeRect(const scene::Scene& scene, const FrameGeometry& g, const VisibilityBuffer& vb,
                const RectPx& rect, FrameTargets& targets) {
+    if (vb.depthKey.size() != vb.instId.size())
+        throw std::invalid_argument("shadeRect: the visibility buffer has no depth keys (keepDepthKey was off)");
     const bool perspective = g.camera.projection == scene::Projection::Perspective;
     const bool wantNormal = !targets.normal.empty(), wantAlbedo = !targets.albedo.empty();
     for (int y = rect.y0; y < rect.y1; ++y) {

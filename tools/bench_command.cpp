@@ -47,6 +47,7 @@ int benchCommand(int argc, char** argv) {
         const CameraSetup camera = cameraFor(scene, o);
         Renderer renderer(scene, o.render);
         VisibilityBuffer vb;
+        vb.keepDepthKey = false;  // what `render` writes: the targets and the ids
         FrameTargets targets;
         FrameStats stats;
         renderer.render(camera, vb, targets, &stats);  // warm-up: allocation, page faults

@@ -23,6 +23,9 @@ int renderCommand(int argc, char** argv) {
     const CameraSetup camera = cameraFor(scene, o);
 
     VisibilityBuffer vb;
+    // The outputs are the targets and the ids (Z is a target), so the raster backend
+    // keeps no depth keys; the ray caster fills them for shadeFrame.
+    vb.keepDepthKey = o.backend != "raster";
     FrameTargets targets;
     Renderer renderer(scene, o.render);
     FrameStats stats;

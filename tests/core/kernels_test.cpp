@@ -6,6 +6,7 @@
 // colours agree within the contract's tolerance; the frame is identical for 1, 2, 3 and 8
 // threads and for every bin size.
 #include <cstring>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -135,6 +136,48 @@ TEST(Kernels, ShadingFromTheRasterScratchEqualsShadingTheVisibilityBuffer) {
                 EXPECT_TRUE(sameBits(f.targets.normal, t.normal)) << what;
                 EXPECT_TRUE(sameBits(f.targets.albedo, t.albedo)) << what;
             }
+}
+
+// The render and bench commands leave the depth keys out of the visibility buffer
+// (VisibilityBuffer::keepDepthKey): shading takes depth from the raster scratch. Without
+// them the targets and ids must be those of a frame that keeps them, bit for bit, on every
+// ISA and with bins that leave some of the image empty (the background path) or not; a
+// later frame that asks for them again gets them; rasterize() keeps them regardless, and
+// shading a buffer without them is refused, not read out of bounds.
+TEST(Kernels, FramesWithoutDepthKeysHaveTheSameTargetsAndIds) {
+    const std::vector<scene::Scene> scenes = testScenes();
+    for (const scene::Scene& s : scenes)
+        for (Isa isa : supportedIsas())
+            for (const int bin : {8, 64}) {
+                RenderOptions o;
+                o.isa = isa;
+                o.binSize = bin;
+                o.normalLayer = o.albedoLayer = true;
+                Renderer r(s, o);
+                const CameraSetup cam = resolveCamera(s, {}, 517, 301);
+                Frame with, without;
+                r.render(cam, with.vb, with.targets);
+                without.vb.keepDepthKey = false;
+                r.render(cam, without.vb, without.targets);
+                const std::string what = s.sourcePath + " " + isaName(isa) + " bin " + std::to_string(bin);
+                EXPECT_EQ(with.vb.depthKey.size(), size_t(517 * 301)) << what;
+                EXPECT_TRUE(without.vb.depthKey.empty()) << what;
+                EXPECT_EQ(without.vb.instId, with.vb.instId) << what;
+                EXPECT_EQ(without.vb.primId, with.vb.primId) << what;
+                EXPECT_TRUE(sameBits(without.targets.rgba, with.targets.rgba)) << what;
+                EXPECT_TRUE(sameBits(without.targets.z, with.targets.z)) << what;
+                EXPECT_TRUE(sameBits(without.targets.normal, with.targets.normal)) << what;
+                EXPECT_TRUE(sameBits(without.targets.albedo, with.targets.albedo)) << what;
+                EXPECT_THROW(shadeFrame(s, r.geometry(), without.vb, without.targets, bin, isa),
+                             std::invalid_argument) << what;
+                without.vb.keepDepthKey = true;  // asked for again: there again
+                r.render(cam, without.vb, without.targets);
+                EXPECT_TRUE(sameBits(without.vb.depthKey, with.vb.depthKey)) << what;
+            }
+    VisibilityBuffer vb;
+    vb.keepDepthKey = false;
+    Renderer(scenes[0], RenderOptions{}).rasterize(resolveCamera(scenes[0], {}, 64, 48), vb);
+    EXPECT_EQ(vb.depthKey.size(), size_t(64 * 48));  // rasterize's output is the depth
 }
 
 // A Renderer keeps its buffers between frames and copies camera-independent shading data
