@@ -32,7 +32,7 @@ void benchBin(benchmark::State& state, const tb::TriangleClass& cls, int binSize
     auto binFrame = [&] {
         grid.reset(kWidth, kHeight, binSize);
         for (size_t c = 0; c < chunks.size(); ++c) {
-            for (auto& list : chunks[c].lists) list.clear();
+            chunks[c].clear();
             const uint32_t first = uint32_t(c) * kChunkTriangles;
             tessera::binTriangles(grid, tris.data(), first, std::min(kChunkTriangles, n - first), chunks[c]);
         }

@@ -32,28 +32,46 @@ RectPx BinGrid::binRect(int bx, int by) const {
     return r;
 }
 
+void ThreadBinLists::clear() {
+    for (uint32_t bin : touched) lists[bin].clear();
+    touched.clear();
+}
+
 void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count,
                   ThreadBinLists& lists) {
-    if (lists.lists.size() != grid.binCount()) lists.lists.assign(grid.binCount(), {});
+    if (lists.lists.size() != grid.binCount()) {  // another grid: nothing of the old one is kept
+        lists.lists.assign(grid.binCount(), {});
+        lists.touched.clear();
+    }
     for (uint32_t i = first; i < first + count; ++i) {
         const RectPx& b = tris[i].bbox;
         const int bx0 = b.x0 / grid.binSize, bx1 = (b.x1 - 1) / grid.binSize;
         const int by0 = b.y0 / grid.binSize, by1 = (b.y1 - 1) / grid.binSize;
         for (int by = by0; by <= by1; ++by)
-            for (int bx = bx0; bx <= bx1; ++bx)
-                lists.lists[size_t(by) * size_t(grid.binsX) + size_t(bx)].push_back(&tris[i]);
+            for (int bx = bx0; bx <= bx1; ++bx) {
+                const uint32_t bin = uint32_t(by) * uint32_t(grid.binsX) + uint32_t(bx);
+                std::vector<const SetupTriangle*>& list = lists.lists[bin];
+                if (list.empty()) lists.touched.push_back(bin);
+                list.push_back(&tris[i]);
+            }
     }
 }
 
 void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
+    // Each bin's source chunks, in chunk order: one pass over the touched bins (a few per
+    // chunk), on this thread; then the copies, parallel over bins.
+    std::vector<std::vector<uint32_t>>& sources = grid.sourceChunks;
+    sources.resize(grid.binCount());
+    for (std::vector<uint32_t>& s : sources) s.clear();
+    for (uint32_t c = 0; c < chunks.size(); ++c)
+        for (uint32_t bin : chunks[c].touched)
+            if (bin < sources.size()) sources[bin].push_back(c);
     parallelFor(size_t(0), grid.binCount(), [&](size_t bin) {
         std::vector<const SetupTriangle*>& dst = grid.lists[bin];
         size_t total = dst.size();
-        for (const ThreadBinLists& c : chunks)
-            if (bin < c.lists.size()) total += c.lists[bin].size();
+        for (uint32_t c : sources[bin]) total += chunks[c].lists[bin].size();
         dst.reserve(total);
-        for (const ThreadBinLists& c : chunks)
-            if (bin < c.lists.size()) dst.insert(dst.end(), c.lists[bin].begin(), c.lists[bin].end());
+        for (uint32_t c : sources[bin]) dst.insert(dst.end(), chunks[c].lists[bin].begin(), chunks[c].lists[bin].end());
     });
 }
 

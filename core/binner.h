@@ -20,6 +20,8 @@ struct BinGrid {
     int binsX = 0, binsY = 0;
     int width = 0, height = 0;
     std::vector<std::vector<const SetupTriangle*>> lists;  // binsY * binsX, row-major
+    // mergeBinLists' scratch: per bin, the chunks with entries for it, in chunk order.
+    std::vector<std::vector<uint32_t>> sourceChunks;
 
     void reset(int width, int height, int binSize);
     RectPx binRect(int bx, int by) const;
@@ -27,8 +29,16 @@ struct BinGrid {
 };
 
 /// A thread's private lists for a contiguous chunk of triangles, merged in chunk order.
+/// `touched` names the bins whose lists are not empty, in the order they were first
+/// appended to: a chunk of a dense mesh touches a handful of a 1080p frame's 510 bins,
+/// and the merge and the clear visit only those (visiting every list of every chunk,
+/// 977 x 510 for the 4M-triangle height field, was 6% of its frame: perf).
 struct ThreadBinLists {
     std::vector<std::vector<const SetupTriangle*>> lists;
+    std::vector<uint32_t> touched;
+
+    /// Empties the touched lists (keeping their capacity) and `touched`.
+    void clear();
 };
 
 /// Appends each triangle of tris[first, first + count) to every bin its pixel

@@ -241,7 +241,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
     parallelFor(size_t(0), chunks.size(), [&](size_t i) {
         ChunkSetup(scene, g, planes, kernel, chunks[i]).run();
         ThreadBinLists& bins = scratch.bins[i];
-        for (auto& list : bins.lists) list.clear();
+        bins.clear();
         binTriangles(grid, chunks[i].out.data(), 0, uint32_t(chunks[i].out.size()), bins);
     });
     // Merge in chunk order: every bin keeps submission order.
