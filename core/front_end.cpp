@@ -76,6 +76,7 @@ public:
             job.mirrored = draw_.mirrored;
             job.cullBackFaces = !material_.doubleSided;
             job.survivor = survivor_;
+            job.clip = &clip_.data()->x;
             SetupClassifyResult result;
             job.result = &result;
             kernels_.classifySetup(job);

@@ -107,6 +107,10 @@ struct SetupClassifyJob {
     uint32_t* survivor;          // out: triangle numbers in order, | kSurvivorScalar; room for
                                  // `count` rounded up to a multiple of 16
     SetupClassifyResult* result; // out
+    // Optional: the draw's clip rows (4 floats a vertex). Where set, the kernel prefetches
+    // the rows of each survivor's vertices, which the records kernel reads next (a dense
+    // mesh's survivors are a sparse few, so no hardware prefetcher sees them coming).
+    const float* clip = nullptr;
 };
 using SetupClassifyFn = void (*)(const SetupClassifyJob& job);
 

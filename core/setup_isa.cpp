@@ -173,9 +173,18 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     const vmaskx keep = valid & (toScalar | (toSetup & ~empty & ~(walk & ~covered)));
     const uint32_t scalarBits = movemask(toScalar);
     SetupClassifyResult& r = *job.result;
-    for (uint32_t bits = movemask(keep); bits != 0; bits &= bits - 1) {
+    const uint32_t keepBits = movemask(keep);
+    for (uint32_t bits = keepBits; bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
         job.survivor[r.survivors++] = (first + uint32_t(l)) | ((scalarBits >> l) & 1u ? kSurvivorScalar : 0u);
+    }
+    if (job.clip && keepBits) {  // the records kernel's clip rows (kernels.h)
+        alignas(64) int32_t vertex[3][kLanes];
+        for (int k = 0; k < 3; ++k) store(vertex[k], v[k]);
+        for (uint32_t bits = keepBits; bits != 0; bits &= bits - 1) {
+            const int l = __builtin_ctz(bits);
+            for (int k = 0; k < 3; ++k) __builtin_prefetch(job.clip + 4 * size_t(uint32_t(vertex[k][l])));
+        }
     }
     r.refused += uint32_t(popcount(valid & refused & ~repeated & ~outside));
     r.culledBack += uint32_t(popcount(valid & faced & ~degenerate & culled));
