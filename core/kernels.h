@@ -64,13 +64,6 @@ struct TransformJob {
     float* eye;                  // 3 per vertex
     uint32_t* outcode;           // 1 per vertex
     int32_t* snapped;            // 2 per vertex (SubpixelXY)
-    // World-space unit normals of the first normalCount vertices (<= count; 0: none), as
-    // vertex_stage's glm expression in double: n = normalToWorld * normal, rounded once to
-    // float after n / length(n); zero where the length is 0, infinite or NaN.
-    const float* normals = nullptr;        // 3 per vertex
-    size_t normalCount = 0;
-    const double* normalToWorld = nullptr; // 9, column-major
-    float* normalWorld = nullptr;          // 3 per vertex
     uint32_t* outcodeUnion = nullptr;  // out (optional): the OR of every vertex's outcode
 };
 using TransformFn = void (*)(const TransformJob& job);

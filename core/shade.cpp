@@ -65,6 +65,16 @@ glm::vec3 lightContribution(const FrameLight& light, const glm::vec3& p, const g
     return blinnPhongLight(n, toLight, toEye, glm::min(light.radiance * scale, glm::vec3(FLT_MAX)), r);
 }
 
+// Vertex i's unit world normal, (0,0,0) where unusable (zero, NaN, infinite, or past the
+// primitive's normals): the normal matrix and the normalisation in double, rounded once, so
+// that normals of length 1e-30 or 1e30, whose float length under- or overflows, count.
+glm::vec3 worldNormal(const glm::dmat3& toWorld, const std::vector<glm::vec3>& normals, uint32_t i) {
+    if (i >= normals.size()) return glm::vec3(0.0f);
+    const glm::dvec3 n = toWorld * glm::dvec3(normals[i]);
+    const double len = glm::length(n);
+    return std::isfinite(len) && len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f);
+}
+
 }  // namespace
 
 ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint32_t instId,
@@ -93,9 +103,10 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
     // normal points to the front side, so a mirrored node (clockwise fronts) negates it.
     glm::vec3 n(0.0f);
     bool haveNormal = false;
-    if (!g.normalWorld[d].empty()) {
-        const std::span<const glm::vec3> nw = g.normalWorld[d];
-        const glm::vec3 n0 = nw[i0], n1 = nw[i1], n2 = nw[i2];
+    if (!prim.normals.empty()) {
+        const glm::dmat3& toWorld = g.draws[d].normalToWorldExact;
+        const glm::vec3 n0 = worldNormal(toWorld, prim.normals, i0), n1 = worldNormal(toWorld, prim.normals, i1),
+                        n2 = worldNormal(toWorld, prim.normals, i2);
         if (usable(n0) && usable(n1) && usable(n2)) {
             n = b0 * n0 + b1 * n1 + b2 * n2;
             haveNormal = usable(n);

@@ -19,6 +19,10 @@ struct ShadeDraw {
     uint32_t triangleBase;  // first triangle in `facing`
     uint32_t material;      // index into ShadeFrame::materials
     uint32_t flags;         // ShadeDrawFlags
+    // The inverse transpose of world's 3x3, column-major, times a power of two that puts
+    // its largest entry in [0.5, 1) (the same directions, exactly); zeros where it is not
+    // finite. Float is enough then: object normals are scaled alike (ShadeFrame::normal).
+    float normalToWorld[9];
 };
 enum ShadeDrawFlags : uint32_t {
     kDrawMirrored = 1,      // det(world) < 0: the face normal points the other way
@@ -57,11 +61,16 @@ struct ShadeFrame {
     // A row per global vertex: a vertex's values of one stream are adjacent, so a lane
     // reads one row, not three scattered planes. (As separate planes the 9 values of a
     // vertex sat on 9 cache lines, and the 27 gathers of a group of small triangles were
-    // half the shading time of a dense mesh: perf, MetalRoughSpheres.) The first three are
-    // stage 1's own arrays (FrameGeometry::clipRows, eyeRows, normalRows), read in place.
+    // half the shading time of a dense mesh: perf, MetalRoughSpheres.) The first two are
+    // stage 1's own arrays (FrameGeometry::clipRows, eyeRows), read in place. Normals are
+    // turned to world space here, per shaded triangle (through ShadeDraw::normalToWorld):
+    // stage 1 turning every vertex's was a third of its time, memory-bound, and most of a
+    // dense mesh's vertices are on back faces or between pixel centres (the 4M-triangle
+    // height field shades 5% of its triangles).
     const float* clip;    // 4 a vertex: x, y, z, w
     const float* eye;     // 3 a vertex: x, y, z, world minus eye; one spare float at the end
-    const float* normal;  // 3 a vertex: x, y, z, unit, 0 = unusable; one spare float
+    const float* normal;  // 3 a vertex: the OBJECT normal x, y, z times a power of two that
+                          // puts its largest component in [0.5, 1); 0 = unusable; + 1 spare
     const float* color;   // 4 a vertex: r, g, b (COLOR_0, 1 where absent), 1
     const uint32_t* indices;                         // global vertex numbers, 3 per triangle, + 1 spare
     const int32_t* facing;                           // per global triangle, a Facing

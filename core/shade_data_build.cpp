@@ -4,6 +4,7 @@
 #include "core/shade_data_build.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 #include "core/scheduler.h"
@@ -55,6 +56,22 @@ bool anyNormalsIn(const scene::Scene& scene, bool specialise) {
     return false;
 }
 
+// x times 2^-e, where 2^(e-1) <= the largest |x[i]| < 2^e: exact (a power of two), the same
+// direction with its largest component in [0.5, 1), so float math on it neither under- nor
+// overflows. All zeros where some x[i] is not finite or all are 0 (unusable).
+template <int kN, class T>
+void scaleToUnitRange(const T* x, float* out) {
+    double largest = 0.0;
+    bool finite = true;
+    for (int i = 0; i < kN; ++i) {
+        finite = finite && std::isfinite(double(x[i]));
+        largest = std::max(largest, std::abs(double(x[i])));
+    }
+    int e = 0;
+    if (finite && largest > 0.0) std::frexp(largest, &e);
+    for (int i = 0; i < kN; ++i) out[i] = finite && largest > 0.0 ? float(std::ldexp(double(x[i]), -e)) : 0.0f;
+}
+
 }  // namespace
 
 void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise) {
@@ -82,6 +99,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
                    (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? kDrawScalarPath : 0u) |
                    (mat.doubleSided ? kDrawDoubleSided : 0u);
         allFlags |= sd.flags;
+        scaleToUnitRange<9>(&g.draws[d].normalToWorldExact[0][0], sd.normalToWorld);
         vertices += prim.positions.size();
         indices += prim.indices.size();
         triangles += prim.triangleCount();
@@ -89,23 +107,25 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     const bool anyNormals = anyNormalsIn(scene, specialise);
     const bool anyColors = !specialise || (allFlags & kDrawHasColors);
     const bool anyDoubleSided = !specialise || (allFlags & kDrawDoubleSided);
-    const bool copyStatic = data.staticFor != &scene || data.staticColors != anyColors;
+    const bool copyStatic =
+        data.staticFor != &scene || data.staticColors != anyColors || data.staticNormals != anyNormals;
     // Streams no draw uses stay one row long (masked lanes gather row 0).
     if (copyStatic) {
         data.color.assign(anyColors ? 4 * std::max<size_t>(vertices, 1) : 4, 1.0f);
+        data.normal.assign(anyNormals ? 3 * std::max<size_t>(vertices, 1) + 1 : 4, 0.0f);
         data.indices.resize(indices + 1);  // the spare entry the kernel's row loads read
     }
     // Only the double-sided path of the kernel reads the facing (masked lanes read entry 0).
     data.facing.resize(anyDoubleSided ? std::max<size_t>(triangles, 1) : 1);
 
-    // Colours (the only vertex stream copied; first frame only), in ranges of each draw's
-    // vertices, so that one big mesh copies on every worker.
+    // Colours and object normals (the vertex streams copied; first frame only), in ranges of
+    // each draw's vertices, so that one big mesh copies on every worker.
     constexpr size_t kRange = 65536;
     struct Range {
         size_t draw, begin, end;
     };
     std::vector<Range> ranges;
-    for (size_t d = 0; d < drawCount && anyColors && copyStatic; ++d) {
+    for (size_t d = 0; d < drawCount && (anyColors || anyNormals) && copyStatic; ++d) {
         const size_t n = scene.primitives[scene.draws[d].primitive].positions.size();
         for (size_t b = 0; b < n; b += kRange) ranges.push_back({d, b, std::min(n, b + kRange)});
     }
@@ -113,13 +133,16 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         const size_t d = ranges[r].draw, i0 = ranges[r].begin, i1 = ranges[r].end;
         const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
         const ShadeDraw& sd = data.draws[d];
-        for (size_t i = i0; i < i1; ++i) {
+        for (size_t i = i0; i < i1 && anyColors; ++i) {
             const bool hasC = i < prim.colors.size();
             const size_t o = 4 * (sd.vertexBase + i);
             data.color[o] = hasC ? prim.colors[i].r : 1.0f;
             data.color[o + 1] = hasC ? prim.colors[i].g : 1.0f;
             data.color[o + 2] = hasC ? prim.colors[i].b : 1.0f;
         }
+        // Vertices past the primitive's normals keep their zeros (unusable).
+        for (size_t i = i0; i < std::min(i1, prim.normals.size()) && anyNormals; ++i)
+            scaleToUnitRange<3>(&prim.normals[i].x, &data.normal[3 * (sd.vertexBase + i)]);
     });
     // Triangles: indices (first frame only) and facing (double-sided frames only).
     if (copyStatic || anyDoubleSided) {
@@ -143,6 +166,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     }
     data.staticFor = &scene;
     data.staticColors = anyColors;
+    data.staticNormals = anyNormals;
 
     data.lights.clear();
     for (const FrameLight& l : g.lights) {
@@ -163,7 +187,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     ShadeFrame& f = data.frame;
     f.clip = &g.clipRows.data()->x;
     f.eye = &g.eyeRows.data()->x;
-    f.normal = &g.normalRows.data()->x;
+    f.normal = data.normal.data();
     f.color = data.color.data();
     f.indices = data.indices.data();
     f.facing = data.facing.data();

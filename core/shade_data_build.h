@@ -2,10 +2,11 @@
 //
 // shade_data_build.h — builds the flat ShadeFrame (shade_data.h) the shading kernels read,
 // once per frame, from the scene and FrameGeometry (stage 1). Main thread drives it; the
-// per-draw copies run on the pool. The vertex positions and normals are not copied: the
-// kernel reads stage 1's flat arrays in place. Only what the frame needs is copied:
-// colours only for draws with COLOR_0, facing only for double-sided materials; and what
-// does not depend on the camera (indices, colours) only on the first frame of a scene.
+// per-draw copies run on the pool. The vertex positions are not copied: the kernel reads
+// stage 1's flat arrays in place. Only what the frame needs is copied: colours only for
+// draws with COLOR_0, normals only for draws with NORMAL, facing only for double-sided
+// materials; and what does not depend on the camera (indices, colours, object normals)
+// only on the first frame of a scene.
 #pragma once
 
 #include <cstdint>
@@ -19,7 +20,8 @@ namespace tessera {
 
 /// Owns the flat arrays that ShadeFrame points into.
 struct ShadeData {
-    std::vector<float> color;  // 4 per vertex (ShadeFrame); the other streams are FrameGeometry's
+    std::vector<float> color;   // 4 per vertex (ShadeFrame)
+    std::vector<float> normal;  // 3 per vertex + 1 (ShadeFrame); clip and eye are FrameGeometry's
     std::vector<uint32_t> indices;
     std::vector<int32_t> facing;
     std::vector<ShadeDraw> draws;
@@ -30,10 +32,10 @@ struct ShadeData {
         const FrameGeometry* geometry;
     } scalarContext{};
     ShadeFrame frame{};
-    // The scene whose camera-independent streams (indices, colours) are already copied, and
-    // with which colour specialisation. A Renderer's scene is immutable for its lifetime.
+    // The scene whose camera-independent streams (indices, colours, normals) are already
+    // copied, and with which specialisation. A Renderer's scene is immutable for its lifetime.
     const scene::Scene* staticFor = nullptr;
-    bool staticColors = false;
+    bool staticColors = false, staticNormals = false;
 };
 
 /// Fills `data` for this frame. `data.frame` points into `data` and into `geometry` (its

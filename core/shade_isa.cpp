@@ -9,6 +9,7 @@
 // textured are shaded by the scalar reference (shade.cpp) instead, decided per lane.
 // Per worker thread on its own bin, right after raster.
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -24,6 +25,7 @@ namespace {
 constexpr int kDrawFields = sizeof(ShadeDraw) / sizeof(uint32_t);
 constexpr int kMaterialFields = sizeof(ShadeMaterial) / sizeof(float);
 static_assert(sizeof(ShadeDraw) == kDrawFields * 4 && sizeof(ShadeMaterial) == kMaterialFields * 4);
+constexpr int kDrawMatrixField = int(offsetof(ShadeDraw, normalToWorld) / sizeof(uint32_t));
 
 // The scalar variant (the reference, its vectors arrays of 8 floats) keeps its two largest
 // bodies, blinnPhong and shadeLanes, out of line: inlined, GCC's alias walking and (with -g)
@@ -181,6 +183,20 @@ TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes&
     }
 }
 
+// A vertex's unit world normal from its object normal row and its draw's normal matrix,
+// both scaled into [0.5, 1) by powers of two (ShadeDraw::normalToWorld, so nothing under-
+// or overflows in float): glm's (c0 x + c1 y) + c2 z, times 1 / length; zero where the
+// length is 0 (a zero row, unusable, or a singular matrix). The scalar reference computes
+// the same in double (shade.cpp worldNormal).
+TESSERA_FORCEINLINE vec3x worldNormal(const vfloatx m[9], const vec3x& n) {
+    const vec3x w{(m[0] * n.x + m[3] * n.y) + m[6] * n.z, (m[1] * n.x + m[4] * n.y) + m[7] * n.z,
+                  (m[2] * n.x + m[5] * n.y) + m[8] * n.z};
+    const vfloatx len = sqrt(dot(w, w));
+    const vmaskx ok = len > vfloatx(0.0f);
+    const vec3x unit = w * (vfloatx(1.0f) / select(ok, len, vfloatx(1.0f)));
+    return select3(ok, unit, vec3x{vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)});
+}
+
 // Every lane's triangle is (inst, prim): one draw record, three indices and the vertex
 // streams read once as scalars. The per-lane gathers below read the same elements.
 template <bool kColors, bool kNormals>
@@ -189,13 +205,17 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
     const ShadeDraw& d = f.draws[f.drawOfInstance[inst]];
     const uint32_t* tri = f.indices + d.indexBase + uint32_t(prim) * 3u;
     const uint32_t v[3] = {d.vertexBase + tri[0], d.vertexBase + tri[1], d.vertexBase + tri[2]};
+    vfloatx toWorld[9];
+    if constexpr (kNormals)
+        for (int j = 0; j < 9; ++j) toWorld[j] = vfloatx(d.normalToWorld[j]);
     for (int k = 0; k < 3; ++k) {
         const float* clip = f.clip + 4 * size_t(v[k]);
         t.clipX[k] = vfloatx(clip[0]);
         t.clipY[k] = vfloatx(clip[1]);
         t.clipW[k] = vfloatx(clip[3]);
         t.eye[k] = broadcast3(f.eye + 3 * size_t(v[k]));
-        if constexpr (kNormals) t.normal[k] = broadcast3(f.normal + 3 * size_t((d.flags & kDrawHasNormals) ? v[k] : 0u));
+        if constexpr (kNormals)
+            t.normal[k] = worldNormal(toWorld, broadcast3(f.normal + 3 * size_t((d.flags & kDrawHasNormals) ? v[k] : 0u)));
         if constexpr (kColors) t.color[k] = broadcast3(f.color + 4 * size_t((d.flags & kDrawHasColors) ? v[k] : 0u));
     }
     t.flags = vintx(int32_t(d.flags));
@@ -210,6 +230,7 @@ template <bool kColors, bool kNormals>
 TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx prim, bool oneDraw,
                                          int32_t firstInst, bool doubleSided, TriangleLanes& t) {
     vintx vertexBase, indexBase, triBase;
+    vfloatx toWorld[9];
     if (oneDraw) {
         const ShadeDraw& d = f.draws[f.drawOfInstance[firstInst]];
         vertexBase = vintx(int32_t(d.vertexBase));
@@ -217,6 +238,8 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         triBase = vintx(int32_t(d.triangleBase));
         t.flags = vintx(int32_t(d.flags));
         t.material = broadcastMaterial(f.materials[d.material]);
+        if constexpr (kNormals)
+            for (int j = 0; j < 9; ++j) toWorld[j] = vfloatx(d.normalToWorld[j]);
     } else {
         const int32_t* drawWords = reinterpret_cast<const int32_t*>(f.draws);
         const vintx draw = gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), inst);
@@ -226,6 +249,9 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         triBase = gather(drawWords, dw + vintx(2));
         t.flags = gather(drawWords, dw + vintx(4));
         t.material = gatherMaterial(f.materials, gather(drawWords, dw + vintx(3)));
+        if constexpr (kNormals)
+            for (int j = 0; j < 9; ++j)
+                toWorld[j] = gather(reinterpret_cast<const float*>(f.draws), dw + vintx(kDrawMatrixField + j));
     }
     // Each lane's three indices as one row load (ShadeFrame::indices ends in a spare entry).
     vfloatx index[4];
@@ -238,7 +264,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         vfloatx clipZ;  // unused
         gatherRows4<4>(f.clip, v, t.clipX[k], t.clipY[k], clipZ, t.clipW[k]);
         t.eye[k] = gather3<3>(f.eye, v);
-        if constexpr (kNormals) t.normal[k] = gather3<3>(f.normal, select(hasNormals, v, vintx(0)));
+        if constexpr (kNormals) t.normal[k] = worldNormal(toWorld, gather3<3>(f.normal, select(hasNormals, v, vintx(0))));
         if constexpr (kColors) t.color[k] = gather3<4>(f.color, select(hasColors, v, vintx(0)));
     }
     t.facing = doubleSided ? gather(f.facing, triBase + prim) : vintx(0);

@@ -7,10 +7,10 @@
 // w = 1) and without FMA, so every ISA gives the bits of vertex_stage's glm expression
 // (tests/core/transform_test.cpp holds them to it). Then outcodes and snapping, the same
 // decisions as clip.cpp's clipOutcode and snap.h, lane by lane: float compares where
-// those are float, the plane distances in double. And the normals to world space in double,
-// in glm's order too (as scalar double code in the vertex loop they cost 53 instructions a
-// vertex, more than the whole SIMD position transform's 49; here 19, avx2, callgrind of
-// the 1M-triangle sphere). Any worker thread, on its own range.
+// those are float, the plane distances in double. No normals: shading turns those of the
+// triangles it shows (shade_data.h); here they were a third of this stage, bound by memory,
+// for vertices most of which no pixel shows (transform_bench, perf). Any worker thread, on
+// its own range.
 #include <cstddef>
 
 #include "core/clip.h"
@@ -42,39 +42,6 @@ TESSERA_FORCEINLINE void transformOne(const TransformJob& job, size_t i) {
     if (job.outcodeUnion) *job.outcodeUnion |= code;
     job.snapped[i * 2] = s.x;
     job.snapped[i * 2 + 1] = s.y;
-}
-
-// One normal the scalar way: glm's dmat3 * dvec3 ((c0 x + c1 y) + c2 z per row), glm::length
-// (sqrt((x x + y y) + z z)) and n / len, all in double, each quotient rounded once to float.
-TESSERA_FORCEINLINE void normalOne(const TransformJob& job, size_t i) {
-    const double* m = job.normalToWorld;
-    const float* p = job.normals + i * 3;
-    const double x = p[0], y = p[1], z = p[2];
-    double n[3];
-    for (int r = 0; r < 3; ++r) n[r] = m[r] * x + m[3 + r] * y + m[6 + r] * z;
-    const double len = __builtin_sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    const bool ok = len > 0.0 && len < __builtin_inf();
-    for (int r = 0; r < 3; ++r) job.normalWorld[i * 3 + size_t(r)] = ok ? float(n[r] / len) : 0.0f;
-}
-
-// normalOne for kLanes normals: the same operations in the same order, lane by lane.
-void transformNormals(const TransformJob& job) {
-    vdoublex m[9];
-    for (int k = 0; k < 9; ++k) m[k] = vdoublex(job.normalToWorld[k]);
-    size_t i = 0;
-    for (; i + size_t(kLanes) <= job.normalCount; i += size_t(kLanes)) {
-        vfloatx fx, fy, fz;
-        loadDeinterleave3(job.normals + i * 3, fx, fy, fz);
-        const vdoublex x = toDouble(fx), y = toDouble(fy), z = toDouble(fz);
-        vdoublex n[3];
-        for (int r = 0; r < 3; ++r) n[r] = m[r] * x + m[3 + r] * y + m[6 + r] * z;
-        const vdoublex len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        const vmaskx ok = (len > vdoublex(0.0)) & (len < vdoublex(__builtin_inf()));
-        vfloatx out[3];
-        for (int r = 0; r < 3; ++r) out[r] = select(ok, toFloat(n[r] / len), vfloatx(0.0f));
-        storeInterleaved3(job.normalWorld + i * 3, out[0], out[1], out[2]);
-    }
-    for (; i < job.normalCount; ++i) normalOne(job, i);
 }
 
 TESSERA_FORCEINLINE vintx bitIf(vmaskx m, uint32_t bit) { return select(m, vintx(int32_t(bit)), vintx(zero)); }
@@ -151,7 +118,6 @@ void transformPositions(const TransformJob& job) {
         for (int l = 0; l < kLanes; ++l) *job.outcodeUnion |= uint32_t(codes[l]);
     }
     for (; i < job.count; ++i) transformOne(job, i);
-    if (job.normalCount > 0) transformNormals(job);
 }
 
 }  // namespace tessera::TESSERA_ISA_NS

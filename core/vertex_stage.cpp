@@ -43,7 +43,6 @@ void FrameGeometry::rebindSpans(const FrameGeometry& from) {
     };
     rebase(posClip, clipRows, from.clipRows);
     rebase(posEye, eyeRows, from.eyeRows);
-    rebase(normalWorld, normalRows, from.normalRows);
 }
 
 FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera,
@@ -89,25 +88,20 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     for (const scene::Draw& d : scene.draws) ids = std::max(ids, d.instId + 1);
     g.drawOfInstance.assign(ids, kNoId);
     for (size_t d = 0; d < scene.draws.size(); ++d) g.drawOfInstance[scene.draws[d].instId] = uint32_t(d);
-    // The flat vertex streams: each draw's part, one spare element at the end. Normals only
-    // where some draw has them; a draw's vertices without normals hold zeros (unusable).
+    // The flat vertex streams: each draw's part, one spare element at the end.
     g.vertexBase.resize(scene.draws.size());
     size_t vertices = 0;
-    bool anyNormals = false;
     for (size_t d = 0; d < scene.draws.size(); ++d) {
         const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
         g.vertexBase[d] = uint32_t(vertices);
         vertices += prim.positions.size();
-        anyNormals |= !prim.normals.empty();
     }
     // At least one row (masked lanes read row 0), and the spare element.
     const size_t rows = std::max<size_t>(vertices, 1) + 1;
     g.clipRows.resize(rows);
     g.eyeRows.resize(rows);
-    g.normalRows.resize(anyNormals ? rows : 2);
     g.posClip.resize(scene.draws.size());
     g.posEye.resize(scene.draws.size());
-    g.normalWorld.resize(scene.draws.size());
     g.facing.resize(scene.draws.size());
     g.snapped.resize(scene.draws.size());
     g.outcode.resize(scene.draws.size());
@@ -116,7 +110,6 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
 
     // Per draw: matrices, and the outputs sized (main thread, cheap).
     std::vector<glm::dmat4> objectToClip(scene.draws.size());
-    std::vector<glm::dmat3> normalToWorld(scene.draws.size());
     for (size_t d = 0; d < scene.draws.size(); ++d) {
         const scene::Draw& draw = scene.draws[d];
         DrawTransforms& t = g.draws[d];
@@ -124,8 +117,8 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         glm::dmat4 rel = draw.world;
         rel[3] = glm::dvec4(glm::dvec3(draw.world[3]) - camera.eye, 1.0);
         t.objectToEyeWorld = glm::mat4(rel);
-        normalToWorld[d] = glm::transpose(glm::inverse(glm::dmat3(draw.world)));
-        t.normalToWorld = glm::mat3(normalToWorld[d]);
+        t.normalToWorldExact = glm::transpose(glm::inverse(glm::dmat3(draw.world)));
+        t.normalToWorld = glm::mat3(t.normalToWorldExact);
         t.mirrored = draw.mirrored;
         // In double, then rounded once: a float matrix on float positions 1e6 m from the
         // origin loses ~0.6 px; this keeps every clip coordinate within one rounding.
@@ -134,17 +127,12 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         const size_t base = g.vertexBase[d], n = prim.positions.size();
         g.posClip[d] = std::span<glm::vec4>(g.clipRows.data() + base, n);
         g.posEye[d] = std::span<glm::vec3>(g.eyeRows.data() + base, n);
-        const size_t normals = std::min(prim.normals.size(), n);
-        g.normalWorld[d] = std::span<glm::vec3>(g.normalRows.data() + (anyNormals ? base : 0), normals);
-        if (anyNormals)
-            std::fill(g.normalRows.begin() + ptrdiff_t(base + normals), g.normalRows.begin() + ptrdiff_t(base + n),
-                      glm::vec3(0.0f));
         g.snapped[d].resize(prim.positions.size());
         g.outcode[d].resize(prim.positions.size());
         g.facing[d].resize(scene.materialOf(draw).doubleSided ? prim.triangleCount() : 0);
     }
 
-    // Vertices: the transform kernel (positions, outcodes, snapping), then normals, per range.
+    // Vertices: the transform kernel (positions, outcodes, snapping), per range.
     const std::vector<Range> vertexRanges = rangesOf(scene, false);
     std::vector<uint32_t> rangeCodes(vertexRanges.size(), 0);
     parallelFor(size_t(0), vertexRanges.size(), [&](size_t r) {
@@ -165,14 +153,6 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         job.outcode = &g.outcode[d][range.begin];
         job.outcodeUnion = &rangeCodes[r];
         job.snapped = &g.snapped[d][range.begin].x;
-        // Normals in double: those of length 1e-30 or 1e30 are valid directions, but their
-        // float length under- or overflows.
-        if (range.begin < prim.normals.size()) {
-            job.normals = &prim.normals[range.begin].x;
-            job.normalCount = std::min(range.end, prim.normals.size()) - range.begin;
-            job.normalToWorld = &normalToWorld[d][0][0];
-            job.normalWorld = &g.normalWorld[d][range.begin].x;
-        }
         kernel.transformPositions(job);
     });
     // Per draw, the OR of its outcodes: 0 for a mesh wholly inside the view volume (the

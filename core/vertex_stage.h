@@ -23,6 +23,7 @@ struct DrawTransforms {
     glm::mat4 objectToClip{1.0f};      // camera projection * view * world
     glm::mat4 objectToEyeWorld{1.0f};  // world, translated so the eye is the origin
     glm::mat3 normalToWorld{1.0f};     // inverse transpose of world's 3x3
+    glm::dmat3 normalToWorldExact{1.0};  // the same in double (shading's world normals)
     bool mirrored = false;             // det(world) < 0
 };
 
@@ -50,11 +51,10 @@ struct FrameGeometryFields {
     std::vector<std::span<glm::vec4>> posClip;        // per draw, per vertex
     // Shading inputs per vertex, computed once per frame instead of once per pixel:
     std::vector<std::span<glm::vec3>> posEye;         // world position minus the eye
-    // Unit world normal, (0,0,0) = unusable; as many as the draw's primitive has normals
-    // (the flat array holds zeros for the other vertices of a draw).
-    std::vector<std::span<glm::vec3>> normalWorld;
+    // (World normals are not here: shading turns the object normals of just the triangles
+    // it shows, through DrawTransforms::normalToWorldExact; shade_data.h says why.)
     std::vector<glm::vec4> clipRows;                  // the arrays behind the spans
-    std::vector<glm::vec3> eyeRows, normalRows;
+    std::vector<glm::vec3> eyeRows;
     std::vector<std::vector<uint8_t>> facing;       // per triangle of a double-sided draw
                                                     // (else empty), a Facing (facing.h)
     // Per vertex, for the front end: snapped window position (valid when the outcode has

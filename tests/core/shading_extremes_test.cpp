@@ -10,9 +10,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
 #include "core/renderer.h"
@@ -450,6 +452,66 @@ TEST(ShadingExtremes, DegenerateVertexNormalsFallBackToTheFaceNormal) {
         std::printf("[shading] vertex normal %-12s: normal wrong at %llu px (max error %.3g), non-finite %llu\n", c.name,
                     (unsigned long long)wrong, maxErr, (unsigned long long)bad);
     }
+}
+
+// Shading turns each shown vertex's object normal to world space itself, in float, from
+// power-of-two-scaled normals and matrices (shade_data.h). Against the double reference
+// (n = normalToWorld * normal, normalised in double, rounded once): random directions and
+// the extreme lengths (1e-30, 1e30, denormal, float's largest), under node matrices whose
+// normal matrix spans 1e-3 to 1e3 between axes, rotated; zero, NaN and infinite normals
+// take the face normal. Every quad's four vertices share one normal, so the interpolated
+// and renormalised normal at each pixel is that vertex normal.
+TEST(ShadingExtremes, WorldNormalsInShadingEqualTheDoubleReference) {
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0), angle(0.0, 6.283), logScale(-3.0, 3.0);
+    const glm::vec3 special[] = {{1e-30f, 0, 1e-30f}, {0, 1e30f, 1e30f}, {3e38f, 3e38f, 3e38f}, {1e-45f, 0, 1e-45f},
+                                 {-0.0f, -0.0f, 1},   {0, 0, 0},          {kNaN, 0, 1},          {0, kInf, 1}};
+    scene::Scene s;
+    s.sourcePath = "builtin:world-normals";
+    s.materials.push_back(material(0.5f));
+    s.lights = {directional({-0.3, 0.2, -1.0}, 1.0f)};
+    constexpr int kGrid = 8;  // quads a side, each its own draw
+    std::vector<glm::vec3> normalOf;
+    for (int q = 0; q < kGrid * kGrid; ++q) {
+        glm::vec3 n = q < int(std::size(special)) ? special[q]
+                                                  : glm::vec3(float(unit(rng)), float(unit(rng)), float(unit(rng)));
+        if (q >= int(std::size(special)) && q % 5 == 0) n *= float(std::pow(10.0, 3.0 * logScale(rng)));  // 1e-9..1e9
+        scene::Primitive p = quad(n);
+        p.material = 0;
+        glm::dmat4 world = glm::translate(glm::dmat4(1.0), glm::dvec3(2.2 * (q % kGrid) - 7.7, 2.2 * (q / kGrid) - 7.7, 0));
+        world = glm::rotate(world, angle(rng), glm::dvec3(0, 0, 1));
+        // x and y stay near 1 (the quad stays on screen), z anywhere in 1e-3..1e3: only
+        // the normal matrix sees it.
+        world = glm::scale(world, glm::dvec3(0.5 + 0.4 * unit(rng), 0.5 + 0.4 * unit(rng), std::pow(10.0, logScale(rng))));
+        scene::addMesh(s, std::move(p), world);
+        normalOf.push_back(n);
+    }
+    const CameraSetup cam = camera(s, {0.3, -0.2, 15.0}, {0, 0, 0}, 60.0, 640, 480);
+    const Frame f = render(s, cam);
+    EXPECT_EQ(scanOutputs(f, "world normals"), 0u);
+    uint64_t checked = 0, fallback = 0, wrong = 0;
+    double maxErr = 0.0;
+    for (size_t i = 0; i < f.vb.instId.size(); ++i) {
+        if (!f.vb.covered(i)) continue;
+        const uint32_t d = f.g.drawOfInstance[f.vb.instId[i]];
+        const glm::dmat3& m = f.g.draws[d].normalToWorldExact;
+        const glm::dvec3 n = m * glm::dvec3(normalOf[d]);
+        const double len = glm::length(n);
+        const bool usable = std::isfinite(len) && len > 0.0;
+        // The face normal: the quad's +Z, turned by the node (z scale positive, no mirror).
+        const glm::dvec3 want = usable ? n / len : glm::dvec3(0, 0, 1);
+        fallback += !usable;
+        const glm::dvec3 got(f.t.normal[i * 3], f.t.normal[i * 3 + 1], f.t.normal[i * 3 + 2]);
+        const double err = glm::length(got - want);
+        maxErr = std::max(maxErr, err);
+        wrong += err > 2e-6;
+        ++checked;
+    }
+    EXPECT_EQ(wrong, 0u) << "max error " << maxErr;
+    EXPECT_GT(checked, 20000u);
+    EXPECT_GT(fallback, 500u);  // both kinds were compared
+    std::printf("[shading] world normals: %llu px, %llu on the face normal, max error %.3g\n",
+                (unsigned long long)checked, (unsigned long long)fallback, maxErr);
 }
 
 // conventions.md: a back face of a double-sided material gets its shading normal negated,

@@ -6,10 +6,9 @@
 // float point) bit for bit, and outcodes and snapped positions equal clip.cpp's
 // clipOutcode and snap.h's scalar functions, for random points from 1e-4 to 1e6 in size,
 // random matrices (w <= 0, beyond the guard band, beyond the coordinate limit, infinite
-// and w = 0 included) and counts that leave a scalar tail; world normals equal the glm
-// expression the vertex stage used (zero, denormal, huge, NaN and infinite normals and
-// matrices that under- or overflow included); and transformVertices splits a
-// big mesh into ranges without changing a bit, on any thread count.
+// and w = 0 included) and counts that leave a scalar tail; and transformVertices splits a
+// big mesh into ranges without changing a bit, on any thread count. (World normals are
+// shading's: tests/core/shading_extremes_test.cpp.)
 #include <cmath>
 #include <algorithm>
 #include <cstring>
@@ -109,77 +108,6 @@ TEST(TransformKernel, EveryIsaGivesGlmsBitsForRandomPointsAndMatrices) {
         EXPECT_TRUE(flagsSeen & bit) << "outcode bit " << bit << " never occurred";
 }
 
-// The vertex stage's normal rule, as it was written in glm before the kernel took it over:
-// the independent reference the kernel must equal bit for bit.
-glm::vec3 glmNormal(const glm::dmat3& toWorld, const glm::vec3& normal) {
-    const glm::dvec3 n = toWorld * glm::dvec3(normal);
-    const double len = glm::length(n);
-    return std::isfinite(len) && len > 0.0 ? glm::vec3(n / len) : glm::vec3(0.0f);
-}
-
-TEST(TransformKernel, EveryIsaGivesGlmsBitsForNormals) {
-    std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> unit(-1.0, 1.0);
-    std::uniform_int_distribution<int> exponent(-30, 30);
-    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
-    const glm::vec3 special[] = {{0, 0, 0},       {1e-30f, 0, 0},     {0, 1e30f, -1e30f},  {3e38f, 3e38f, 3e38f},
-                                 {1e-45f, 0, 0},  {nan, 0, 1},        {inf, 0, 0},         {-0.0f, -0.0f, 1},
-                                 {0.6f, 0.8f, 0}, {1e-20f, 1e-20f, 0}};
-    int zeros = 0, units = 0;
-    for (int trial = 0; trial < 12; ++trial) {
-        const size_t count = 500 + size_t(trial) * 13;  // every tail length of 4, 8 and 16 lanes
-        std::vector<glm::vec3> n(count), p(count, glm::vec3(0.0f));
-        for (size_t i = 0; i < count; ++i) {
-            if (i % 17 < std::size(special)) {
-                n[i] = special[i % 17];
-                continue;
-            }
-            const double scale = std::pow(10.0, exponent(rng));
-            for (int k = 0; k < 3; ++k) n[i][k] = float(unit(rng) * scale);
-        }
-        glm::dmat3 m(1.0);
-        if (trial > 0)
-            for (int c = 0; c < 3; ++c)
-                for (int r = 0; r < 3; ++r) m[c][r] = unit(rng) * std::pow(10.0, exponent(rng) / 10);
-        if (trial == 1) m = glm::dmat3(1e-300);  // every product underflows: all zero
-        if (trial == 2) m = glm::dmat3(1e300);   // overflows to infinity: all zero
-        if (trial == 3) {  // row x = x - y + 1e-17 z: (1 - 1) + 1e-17 in glm's order, 0 in any other
-            m = glm::dmat3(1.0);
-            m[1][0] = -1.0;
-            m[2][0] = 1e-17;
-            for (size_t i = 0; i < count; i += 3) n[i] = glm::vec3(1.0f);
-        }
-        std::vector<glm::vec3> want(count);
-        for (size_t i = 0; i < count; ++i) {
-            want[i] = glmNormal(m, n[i]);
-            (want[i] == glm::vec3(0.0f) ? zeros : units) += 1;
-        }
-        const glm::dmat4 clip(1.0);
-        const glm::mat4 eye(1.0f);
-        const ClipPlanes planes = makeClipPlanes(0.01, 0.0, 64, 64);
-        for (const Isa isa : isasToTest()) {
-            // Normals for all but the last 5 vertices: a range may have fewer normals than positions.
-            const size_t withNormals = count - 5;
-            std::vector<glm::vec4> clipOut(count);
-            std::vector<glm::vec3> eyeOut(count), got(count, glm::vec3(-7.0f));
-            std::vector<uint32_t> code(count);
-            std::vector<SubpixelXY> snap(count);
-            TransformJob job{&p[0].x, count, &clip[0][0], &eye[0][0], &planes, 64, 64,
-                             &clipOut[0].x, &eyeOut[0].x, code.data(), &snap[0].x};
-            job.normals = &n[0].x;
-            job.normalCount = withNormals;
-            job.normalToWorld = &m[0][0];
-            job.normalWorld = &got[0].x;
-            selectKernels(isa).transformPositions(job);
-            EXPECT_TRUE(sameBits(&got[0].x, &want[0].x, withNormals * 3)) << isaName(isa) << " trial " << trial;
-            for (size_t i = withNormals; i < count; ++i)
-                EXPECT_EQ(got[i], glm::vec3(-7.0f)) << isaName(isa) << ": wrote past normalCount";
-        }
-    }
-    EXPECT_GT(zeros, 100);  // both outcomes were compared
-    EXPECT_GT(units, 1000);
-}
-
 TEST(TransformKernel, RangesAndThreadsChangeNoBit) {
     // One draw of ~200k vertices (13 ranges) plus the demo's draws.
     scene::Scene s = scene::makeBuiltinScene("sphere:400000");
@@ -204,7 +132,6 @@ TEST(TransformKernel, RangesAndThreadsChangeNoBit) {
             transformVertices(s, camera, g, &selectKernels(isa));
             EXPECT_TRUE(sameBits(&g.posClip[0][0].x, &ref.posClip[0][0].x, ref.posClip[0].size() * 4));
             EXPECT_TRUE(sameBits(&g.posEye[0][0].x, &ref.posEye[0][0].x, ref.posEye[0].size() * 3));
-            EXPECT_TRUE(sameBits(&g.normalWorld[0][0].x, &ref.normalWorld[0][0].x, ref.normalWorld[0].size() * 3));
             EXPECT_TRUE(g.outcode == ref.outcode);
             EXPECT_TRUE(g.facing == ref.facing) << isaName(isa) << " " << threads << " threads";
             EXPECT_TRUE(sameBits(g.snapped[0].data(), ref.snapped[0].data(), ref.snapped[0].size()));
@@ -212,7 +139,7 @@ TEST(TransformKernel, RangesAndThreadsChangeNoBit) {
 }
 
 // Stage 1's flat vertex streams (FrameGeometry): each draw's span at its vertexBase, a
-// spare element at the end, zeros for vertices without normals; and a copy's spans point
+// spare element at the end; and a copy's spans point
 // into the copy's own arrays (the validation tool keeps a copy past the renderer's life).
 TEST(VertexStage, FlatStreamsLayOutEveryDrawAndCopiesOwnTheirArrays) {
     scene::Scene s;
@@ -232,18 +159,10 @@ TEST(VertexStage, FlatStreamsLayOutEveryDrawAndCopiesOwnTheirArrays) {
         EXPECT_EQ(g.posClip[d].data(), g.clipRows.data() + base);
         EXPECT_EQ(g.posEye[d].data(), g.eyeRows.data() + base);
         EXPECT_EQ(g.posClip[d].size(), prim.positions.size());
-        EXPECT_EQ(g.normalWorld[d].size(), prim.normals.size());
-        if (prim.normals.empty()) {
-            for (size_t i = 0; i < prim.positions.size(); ++i)
-                EXPECT_EQ(g.normalRows[base + i], glm::vec3(0.0f)) << "draw " << d << " vertex " << i;
-        } else {
-            EXPECT_EQ(g.normalWorld[d].data(), g.normalRows.data() + base);
-        }
         base += prim.positions.size();
     }
     EXPECT_EQ(g.clipRows.size(), base + 1);  // the spare element
     EXPECT_EQ(g.eyeRows.size(), base + 1);
-    EXPECT_EQ(g.normalRows.size(), base + 1);
 
     FrameGeometry copy = g;
     FrameGeometry assigned;
@@ -255,9 +174,6 @@ TEST(VertexStage, FlatStreamsLayOutEveryDrawAndCopiesOwnTheirArrays) {
         for (size_t d = 0; d < s.draws.size(); ++d) {
             EXPECT_EQ(c->posClip[d].data(), c->clipRows.data() + c->vertexBase[d]);
             EXPECT_EQ(c->posEye[d].data(), c->eyeRows.data() + c->vertexBase[d]);
-            if (!c->normalWorld[d].empty()) {
-                EXPECT_EQ(c->normalWorld[d].data(), c->normalRows.data() + c->vertexBase[d]);
-            }
             EXPECT_EQ(c->posClip[d][0], clipBefore[c->vertexBase[d]]) << "draw " << d;
             EXPECT_NE(c->posEye[d][0], glm::vec3(-1.0f)) << "draw " << d;
         }
