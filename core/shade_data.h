@@ -30,6 +30,11 @@ enum ShadeDrawFlags : uint32_t {
     kDrawHasColors = 4,
     kDrawScalarPath = 8,    // textured material: shaded by the scalar reference, per lane
     kDrawDoubleSided = 16,
+    // Every object normal of the draw has length 1 (within 1e-6) and its normal matrix is a
+    // rotation times a uniform scale: world normals then share one length, so shading
+    // interpolates M n and normalises once, the same direction as normalising each vertex
+    // first (to rounding); their rows are stored unscaled. Real assets' normals are unit.
+    kDrawUnitNormals = 32,
 };
 
 /// The contract's material mapping with base colour factored out, so that COLOR_0 (c)

@@ -72,6 +72,24 @@ void scaleToUnitRange(const T* x, float* out) {
     for (int i = 0; i < kN; ++i) out[i] = finite && largest > 0.0 ? float(std::ldexp(double(x[i]), -e)) : 0.0f;
 }
 
+// Whether every normal has length 1 within 1e-6 (in double).
+bool allUnit(const std::vector<glm::vec3>& normals) {
+    for (const glm::vec3& n : normals)
+        if (!(std::abs(glm::length(glm::dvec3(n)) - 1.0) <= 1e-6)) return false;
+    return !normals.empty();
+}
+
+// Whether m is a rotation (or reflection) times a uniform scale: m^T m = s^2 I within 1e-6.
+bool similarity(const glm::dmat3& m) {
+    const glm::dmat3 g = glm::transpose(m) * m;
+    const double s2 = (g[0][0] + g[1][1] + g[2][2]) / 3.0;
+    if (!(s2 > 0.0) || !std::isfinite(s2)) return false;
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r)
+            if (!(std::abs(g[c][r] - (c == r ? s2 : 0.0)) <= 1e-6 * s2)) return false;
+    return true;
+}
+
 }  // namespace
 
 void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise) {
@@ -109,6 +127,14 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     const bool anyDoubleSided = !specialise || (allFlags & kDrawDoubleSided);
     const bool copyStatic =
         data.staticFor != &scene || data.staticColors != anyColors || data.staticNormals != anyNormals;
+    if (copyStatic) {
+        data.unitNormals.assign(drawCount, 0);
+        parallelFor(size_t(0), drawCount, [&](size_t d) {
+            data.unitNormals[d] = allUnit(scene.primitives[scene.draws[d].primitive].normals);
+        });
+    }
+    for (size_t d = 0; d < drawCount; ++d)
+        if (data.unitNormals[d] && similarity(g.draws[d].normalToWorldExact)) data.draws[d].flags |= kDrawUnitNormals;
     // Streams no draw uses stay one row long (masked lanes gather row 0).
     if (copyStatic) {
         data.color.assign(anyColors ? 4 * std::max<size_t>(vertices, 1) : 4, 1.0f);
@@ -141,8 +167,14 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
             data.color[o + 2] = hasC ? prim.colors[i].b : 1.0f;
         }
         // Vertices past the primitive's normals keep their zeros (unusable).
-        for (size_t i = i0; i < std::min(i1, prim.normals.size()) && anyNormals; ++i)
-            scaleToUnitRange<3>(&prim.normals[i].x, &data.normal[3 * (sd.vertexBase + i)]);
+        // Unit normals unscaled: per-vertex powers of two would give them different lengths.
+        for (size_t i = i0; i < std::min(i1, prim.normals.size()) && anyNormals; ++i) {
+            float* out = &data.normal[3 * (sd.vertexBase + i)];
+            if (data.unitNormals[d])
+                for (int k = 0; k < 3; ++k) out[k] = prim.normals[i][k];
+            else
+                scaleToUnitRange<3>(&prim.normals[i].x, out);
+        }
     });
     // Triangles: indices (first frame only) and facing (double-sided frames only).
     if (copyStatic || anyDoubleSided) {

@@ -22,6 +22,7 @@ namespace tessera {
 struct ShadeData {
     std::vector<float> color;   // 4 per vertex (ShadeFrame)
     std::vector<float> normal;  // 3 per vertex + 1 (ShadeFrame); clip and eye are FrameGeometry's
+    std::vector<uint8_t> unitNormals;  // per draw: all its normals of length 1 (kDrawUnitNormals)
     std::vector<uint32_t> indices;
     std::vector<int32_t> facing;
     std::vector<ShadeDraw> draws;

@@ -197,6 +197,13 @@ TESSERA_FORCEINLINE vec3x worldNormal(const vfloatx m[9], const vec3x& n) {
     return select3(ok, unit, vec3x{vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)});
 }
 
+// The same for draws with kDrawUnitNormals: M n only (every vertex's the same length, so
+// shadeLanes' normalisation of the interpolated normal gives the contract's direction).
+TESSERA_FORCEINLINE vec3x turnedNormal(const vfloatx m[9], const vec3x& n) {
+    return {(m[0] * n.x + m[3] * n.y) + m[6] * n.z, (m[1] * n.x + m[4] * n.y) + m[7] * n.z,
+            (m[2] * n.x + m[5] * n.y) + m[8] * n.z};
+}
+
 // Every lane's triangle is (inst, prim): one draw record, three indices and the vertex
 // streams read once as scalars. The per-lane gathers below read the same elements.
 template <bool kColors, bool kNormals>
@@ -214,8 +221,10 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
         t.clipY[k] = vfloatx(clip[1]);
         t.clipW[k] = vfloatx(clip[3]);
         t.eye[k] = broadcast3(f.eye + 3 * size_t(v[k]));
-        if constexpr (kNormals)
-            t.normal[k] = worldNormal(toWorld, broadcast3(f.normal + 3 * size_t((d.flags & kDrawHasNormals) ? v[k] : 0u)));
+        if constexpr (kNormals) {
+            const vec3x n = broadcast3(f.normal + 3 * size_t((d.flags & kDrawHasNormals) ? v[k] : 0u));
+            t.normal[k] = (d.flags & kDrawUnitNormals) ? turnedNormal(toWorld, n) : worldNormal(toWorld, n);
+        }
         if constexpr (kColors) t.color[k] = broadcast3(f.color + 4 * size_t((d.flags & kDrawHasColors) ? v[k] : 0u));
     }
     t.flags = vintx(int32_t(d.flags));
@@ -259,12 +268,17 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
                    index[2], index[3]);
     const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
     const vmaskx hasColors = (t.flags & vintx(kDrawHasColors)) != vintx(0);
+    // Every lane's draw unit-normalled (uncovered lanes carry a covered lane's draw).
+    const bool unitNormals = kNormals && all((t.flags & vintx(kDrawUnitNormals)) != vintx(0));
     for (int k = 0; k < 3; ++k) {
         const vintx v = vertexBase + asInt(index[k]);
         vfloatx clipZ;  // unused
         gatherRows4<4>(f.clip, v, t.clipX[k], t.clipY[k], clipZ, t.clipW[k]);
         t.eye[k] = gather3<3>(f.eye, v);
-        if constexpr (kNormals) t.normal[k] = worldNormal(toWorld, gather3<3>(f.normal, select(hasNormals, v, vintx(0))));
+        if constexpr (kNormals) {
+            const vec3x n = gather3<3>(f.normal, select(hasNormals, v, vintx(0)));
+            t.normal[k] = unitNormals ? turnedNormal(toWorld, n) : worldNormal(toWorld, n);
+        }
         if constexpr (kColors) t.color[k] = gather3<4>(f.color, select(hasColors, v, vintx(0)));
     }
     t.facing = doubleSided ? gather(f.facing, triBase + prim) : vintx(0);

@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "core/renderer.h"
+#include "core/shade.h"
 #include "scene/material.h"
 #include "scene/procedural.h"
 
@@ -480,17 +481,32 @@ TEST(ShadingExtremes, WorldNormalsInShadingEqualTheDoubleReference) {
         p.material = 0;
         glm::dmat4 world = glm::translate(glm::dmat4(1.0), glm::dvec3(2.2 * (q % kGrid) - 7.7, 2.2 * (q / kGrid) - 7.7, 0));
         world = glm::rotate(world, angle(rng), glm::dvec3(0, 0, 1));
-        // x and y stay near 1 (the quad stays on screen), z anywhere in 1e-3..1e3: only
-        // the normal matrix sees it.
-        world = glm::scale(world, glm::dvec3(0.5 + 0.4 * unit(rng), 0.5 + 0.4 * unit(rng), std::pow(10.0, logScale(rng))));
+        const bool unitPath = q >= int(std::size(special)) && q % 3 == 0;
+        if (unitPath) {
+            // Unit normals, a different one at each vertex, under a rotation and a uniform
+            // scale: the kernel's kDrawUnitNormals path (no per-vertex normalisation).
+            for (glm::vec3& v : p.normals)
+                v = glm::vec3(glm::normalize(glm::dvec3(0.6 * unit(rng), 0.6 * unit(rng), 1.0)));
+            world = glm::rotate(world, 0.3 * unit(rng), glm::dvec3(1, 0, 0));
+            world = glm::scale(world, glm::dvec3(0.3 + 0.2 * (unit(rng) + 1.0)));
+        } else {
+            // x and y stay near 1 (the quad stays on screen), z anywhere in 1e-3..1e3:
+            // only the normal matrix sees it.
+            world = glm::scale(world, glm::dvec3(0.5 + 0.4 * unit(rng), 0.5 + 0.4 * unit(rng), std::pow(10.0, logScale(rng))));
+        }
         scene::addMesh(s, std::move(p), world);
         normalOf.push_back(n);
     }
     const CameraSetup cam = camera(s, {0.3, -0.2, 15.0}, {0, 0, 0}, 60.0, 640, 480);
     const Frame f = render(s, cam);
     EXPECT_EQ(scanOutputs(f, "world normals"), 0u);
-    uint64_t checked = 0, fallback = 0, wrong = 0;
-    double maxErr = 0.0;
+    // The unit-path quads against the scalar reference (shade.cpp: each vertex normal in
+    // double, normalised, interpolated), the others against the double expression too.
+    FrameTargets reference;
+    reference.resize(f.vb.width, f.vb.height, true, false);
+    shadeRect(s, f.g, f.vb, {0, 0, f.vb.width, f.vb.height}, reference);
+    uint64_t checked = 0, fallback = 0, unitPixels = 0, wrong = 0;
+    double maxErr = 0.0, maxErrUnit = 0.0;
     for (size_t i = 0; i < f.vb.instId.size(); ++i) {
         if (!f.vb.covered(i)) continue;
         const uint32_t d = f.g.drawOfInstance[f.vb.instId[i]];
@@ -498,20 +514,27 @@ TEST(ShadingExtremes, WorldNormalsInShadingEqualTheDoubleReference) {
         const glm::dvec3 n = m * glm::dvec3(normalOf[d]);
         const double len = glm::length(n);
         const bool usable = std::isfinite(len) && len > 0.0;
+        const bool unitPath = d >= std::size(special) && d % 3 == 0;
         // The face normal: the quad's +Z, turned by the node (z scale positive, no mirror).
-        const glm::dvec3 want = usable ? n / len : glm::dvec3(0, 0, 1);
-        fallback += !usable;
+        glm::dvec3 want = usable ? n / len : glm::dvec3(0, 0, 1);
+        if (unitPath) want = glm::dvec3(reference.normal[i * 3], reference.normal[i * 3 + 1], reference.normal[i * 3 + 2]);
+        fallback += !usable && !unitPath;
+        unitPixels += unitPath;
         const glm::dvec3 got(f.t.normal[i * 3], f.t.normal[i * 3 + 1], f.t.normal[i * 3 + 2]);
         const double err = glm::length(got - want);
-        maxErr = std::max(maxErr, err);
-        wrong += err > 2e-6;
+        // Equal vertex normals: the vertex normal itself, to float rounding; the unit path's
+        // differing ones also carry the float barycentrics' error (the reference's are double).
+        (unitPath ? maxErrUnit : maxErr) = std::max(unitPath ? maxErrUnit : maxErr, err);
+        wrong += err > (unitPath ? 1e-5 : 2e-6);
         ++checked;
     }
-    EXPECT_EQ(wrong, 0u) << "max error " << maxErr;
+    EXPECT_EQ(wrong, 0u) << "max error " << maxErr << ", unit path " << maxErrUnit;
     EXPECT_GT(checked, 20000u);
-    EXPECT_GT(fallback, 500u);  // both kinds were compared
-    std::printf("[shading] world normals: %llu px, %llu on the face normal, max error %.3g\n",
-                (unsigned long long)checked, (unsigned long long)fallback, maxErr);
+    EXPECT_GT(fallback, 500u);  // every kind was compared
+    EXPECT_GT(unitPixels, 5000u);
+    std::printf("[shading] world normals: %llu px, %llu on the face normal, %llu unit path; max error %.3g, unit path %.3g\n",
+                (unsigned long long)checked, (unsigned long long)fallback, (unsigned long long)unitPixels, maxErr,
+                maxErrUnit);
 }
 
 // conventions.md: a back face of a double-sided material gets its shading normal negated,
