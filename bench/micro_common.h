@@ -216,6 +216,21 @@ inline void applyTiming(benchmark::internal::Benchmark* b, const Options& o) {
     if (o.threads != 1) b->UseRealTime();
 }
 
+/// Registers `<stage>/<isa>/<scene>` for every ISA this CPU runs and every builtin scene
+/// name, in milliseconds, timed as applyTiming says; `fn(state, kernels, scene)` runs it.
+template <class Fn>
+inline void registerPerIsaAndScene(const std::string& stage, const std::vector<std::string>& scenes,
+                                   const Options& o, Fn fn) {
+    for (Isa isa : runnableIsas()) {
+        const KernelTable& kernels = selectKernels(isa);
+        for (const std::string& scene : scenes) {
+            auto* b = benchmark::RegisterBenchmark((stage + "/" + isaName(isa) + "/" + scene).c_str(),
+                                                   [&kernels, scene, fn](benchmark::State& s) { fn(s, kernels, scene); });
+            applyTiming(b->Unit(benchmark::kMillisecond), o);
+        }
+    }
+}
+
 /// A per-second counter of `perIteration` things (items, pixels).
 inline benchmark::Counter rate(const benchmark::State& state, double perIteration) {
     return benchmark::Counter(perIteration * double(state.iterations()), benchmark::Counter::kIsRate);

@@ -81,16 +81,7 @@ int main(int argc, char** argv) {
     if (!run) return 1;
     const tb::Options& options = run->options;
 
-    for (tessera::Isa isa : tb::runnableIsas()) {
-        const tessera::KernelTable& kernels = tessera::selectKernels(isa);
-        for (const char* name : {"demo", "sphere:1000000"}) {
-            const std::string scene = name;
-            auto* b = benchmark::RegisterBenchmark(
-                (std::string("Shade/") + tessera::isaName(isa) + "/" + scene).c_str(),
-                [&kernels, scene](benchmark::State& s) { benchShade(s, kernels, scene); });
-            tb::applyTiming(b->Unit(benchmark::kMillisecond), options);
-        }
-    }
+    tb::registerPerIsaAndScene("Shade", {"demo", "sphere:1000000"}, options, benchShade);
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;

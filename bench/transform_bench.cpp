@@ -62,16 +62,7 @@ int main(int argc, char** argv) {
     if (!run) return 1;
     const tb::Options& options = run->options;
 
-    for (tessera::Isa isa : tb::runnableIsas()) {
-        const tessera::KernelTable& kernels = tessera::selectKernels(isa);
-        for (const char* name : {"sphere:1000000", "heightfield:4000000"}) {
-            const std::string scene = name;
-            auto* b = benchmark::RegisterBenchmark(
-                (std::string("Transform/") + tessera::isaName(isa) + "/" + scene).c_str(),
-                [&kernels, scene](benchmark::State& s) { benchTransform(s, kernels, scene); });
-            tb::applyTiming(b->Unit(benchmark::kMillisecond), options);
-        }
-    }
+    tb::registerPerIsaAndScene("Transform", {"sphere:1000000", "heightfield:4000000"}, options, benchTransform);
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;

@@ -74,8 +74,9 @@ struct ShadeFrame {
     // height field shades 5% of its triangles).
     const float* clip;    // 4 a vertex: x, y, z, w
     const float* eye;     // 3 a vertex: x, y, z, world minus eye; one spare float at the end
-    const float* normal;  // 3 a vertex: the OBJECT normal x, y, z times a power of two that
-                          // puts its largest component in [0.5, 1); 0 = unusable; + 1 spare
+    const float* normal;  // 3 a vertex: the OBJECT normal x, y, z, as stored for a draw with
+                          // kDrawUnitNormals, else times a power of two that puts its
+                          // largest component in [0.5, 1); 0 = unusable; + 1 spare
     const float* color;   // 4 a vertex: r, g, b (COLOR_0, 1 where absent), 1
     const uint32_t* indices;                         // global vertex numbers, 3 per triangle, + 1 spare
     const int32_t* facing;                           // per global triangle, a Facing

@@ -183,25 +183,27 @@ TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes&
     }
 }
 
-// A vertex's unit world normal from its object normal row and its draw's normal matrix,
-// both scaled into [0.5, 1) by powers of two (ShadeDraw::normalToWorld, so nothing under-
-// or overflows in float): glm's (c0 x + c1 y) + c2 z, times 1 / length; zero where the
+// A vertex's object normal row turned by its draw's normal matrix, glm's (c0 x + c1 y) + c2 z:
+// all that draws with kDrawUnitNormals need (every vertex's the same length, so shadeLanes'
+// normalisation of the interpolated normal gives the contract's direction).
+TESSERA_FORCEINLINE vec3x turnedNormal(const vfloatx m[9], const vec3x& n) {
+    return {(m[0] * n.x + m[3] * n.y) + m[6] * n.z, (m[1] * n.x + m[4] * n.y) + m[7] * n.z,
+            (m[2] * n.x + m[5] * n.y) + m[8] * n.z};
+}
+// The same times 1 / length, for rows and matrix scaled into [0.5, 1) by powers of two
+// (ShadeDraw::normalToWorld, so nothing under- or overflows in float); zero where the
 // length is 0 (a zero row, unusable, or a singular matrix). The scalar reference computes
 // the same in double (shade.cpp worldNormal).
 TESSERA_FORCEINLINE vec3x worldNormal(const vfloatx m[9], const vec3x& n) {
-    const vec3x w{(m[0] * n.x + m[3] * n.y) + m[6] * n.z, (m[1] * n.x + m[4] * n.y) + m[7] * n.z,
-                  (m[2] * n.x + m[5] * n.y) + m[8] * n.z};
+    const vec3x w = turnedNormal(m, n);
     const vfloatx len = sqrt(dot(w, w));
     const vmaskx ok = len > vfloatx(0.0f);
     const vec3x unit = w * (vfloatx(1.0f) / select(ok, len, vfloatx(1.0f)));
     return select3(ok, unit, vec3x{vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)});
 }
-
-// The same for draws with kDrawUnitNormals: M n only (every vertex's the same length, so
-// shadeLanes' normalisation of the interpolated normal gives the contract's direction).
-TESSERA_FORCEINLINE vec3x turnedNormal(const vfloatx m[9], const vec3x& n) {
-    return {(m[0] * n.x + m[3] * n.y) + m[6] * n.z, (m[1] * n.x + m[4] * n.y) + m[7] * n.z,
-            (m[2] * n.x + m[5] * n.y) + m[8] * n.z};
+// One draw's normal matrix in every lane.
+TESSERA_FORCEINLINE void broadcastNormalMatrix(const ShadeDraw& d, vfloatx m[9]) {
+    for (int j = 0; j < 9; ++j) m[j] = vfloatx(d.normalToWorld[j]);
 }
 
 // Every lane's triangle is (inst, prim): one draw record, three indices and the vertex
@@ -213,8 +215,7 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
     const uint32_t* tri = f.indices + d.indexBase + uint32_t(prim) * 3u;
     const uint32_t v[3] = {d.vertexBase + tri[0], d.vertexBase + tri[1], d.vertexBase + tri[2]};
     vfloatx toWorld[9];
-    if constexpr (kNormals)
-        for (int j = 0; j < 9; ++j) toWorld[j] = vfloatx(d.normalToWorld[j]);
+    if constexpr (kNormals) broadcastNormalMatrix(d, toWorld);
     for (int k = 0; k < 3; ++k) {
         const float* clip = f.clip + 4 * size_t(v[k]);
         t.clipX[k] = vfloatx(clip[0]);
@@ -247,8 +248,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         triBase = vintx(int32_t(d.triangleBase));
         t.flags = vintx(int32_t(d.flags));
         t.material = broadcastMaterial(f.materials[d.material]);
-        if constexpr (kNormals)
-            for (int j = 0; j < 9; ++j) toWorld[j] = vfloatx(d.normalToWorld[j]);
+        if constexpr (kNormals) broadcastNormalMatrix(d, toWorld);
     } else {
         const int32_t* drawWords = reinterpret_cast<const int32_t*>(f.draws);
         const vintx draw = gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), inst);
