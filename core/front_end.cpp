@@ -35,7 +35,8 @@ inline bool farEdgeMayCrossView(uint32_t a, uint32_t b) {
 class ChunkSetup {
 public:
     ChunkSetup(const scene::Scene& scene, const FrameGeometry& g, const ClipPlanes& planes,
-               const KernelTable& kernels, Chunk& chunk)
+               const KernelTable& kernels, const ClusterBounds* clusters, const ClusterCullFrame& cullFrame,
+               Chunk& chunk)
         : draw_(scene.draws[chunk.draw]),
           prim_(scene.primitives[draw_.primitive]),
           material_(scene.materialOf(draw_)),
@@ -45,6 +46,8 @@ public:
           noOutcodes_(g.outcodeUnion[chunk.draw] == 0),
           planes_(planes),
           kernels_(kernels),
+          clusters_(cullFrame.enabled ? clusters : nullptr),
+          cullFrame_(cullFrame),
           chunk_(chunk),
           W_(g.camera.width),
           H_(g.camera.height),
@@ -57,49 +60,67 @@ public:
         chunk_.out.clear();
         chunk_.stats.trianglesIn += chunk_.count;
         const uint32_t end = chunk_.first + chunk_.count;
-        if (!useKernel_) {
-            for (uint32_t t = chunk_.first; t < end; ++t) assemble(t);
-            return;
-        }
-        // The classifier decides most triangles in vector lanes; the survivors are set up
-        // here in submission order, and the undecided ones go the scalar way.
-        for (uint32_t first = chunk_.first; first < end; first += kBatch) {
-            SetupClassifyJob job;
-            job.indices = prim_.indices.data();
-            job.first = first;
-            job.count = std::min(kBatch, end - first);
-            job.outcode = outcode_.data();
-            job.noOutcodes = noOutcodes_;
-            job.snapped = snapped_.data();
-            job.width = W_;
-            job.height = H_;
-            job.mirrored = draw_.mirrored;
-            job.cullBackFaces = !material_.doubleSided;
-            job.survivor = survivor_;
-            job.clip = &clip_.data()->x;
-            SetupClassifyResult result;
-            job.result = &result;
-            kernels_.classifySetup(job);
-            chunk_.stats.refusedBeyondLimit += result.refused;
-            chunk_.stats.culledBackFace += result.culledBack;
-            chunk_.stats.coverNoCentre += result.noCentre;
-            // Runs of survivors to set up go to the records kernel, in order; the few the
-            // classifier left undecided between them go the scalar way.
-            for (uint32_t i = 0; i < result.survivors;) {
-                if (survivor_[i] & kSurvivorScalar) {
-                    assemble(survivor_[i++] & ~kSurvivorScalar);
-                    continue;
-                }
-                uint32_t j = i + 1;
-                while (j < result.survivors && !(survivor_[j] & kSurvivorScalar)) ++j;
-                setupRun(survivor_ + i, j - i);
-                i = j;
+        // Runs of triangles outside the clusters dropped whole (cluster_cull.h; chunks start
+        // on cluster boundaries), in order, at most kBatch at a time.
+        uint32_t runStart = chunk_.first;
+        for (uint32_t first = chunk_.first; first < end; first += kClusterTriangles) {
+            const uint32_t last = std::min(end, first + kClusterTriangles);
+            if (clusters_ && clusterIsBackFacing(clusters_[first / kClusterTriangles], cullFrame_)) {
+                if (runStart < first) classifyRun(runStart, first);
+                chunk_.stats.clusterCulled += last - first;
+                runStart = last;
+            } else if (last - runStart >= kBatch) {
+                classifyRun(runStart, last);
+                runStart = last;
             }
         }
+        if (runStart < end) classifyRun(runStart, end);
     }
 
 private:
-    static constexpr uint32_t kBatch = 256;  // a multiple of 16, the widest vector
+    // Stages 2-3 of triangles [first, end), at most kBatch: the classifier decides most in
+    // vector lanes; the survivors are set up here in submission order, and the undecided
+    // ones go the scalar way.
+    void classifyRun(uint32_t first, uint32_t end) {
+        if (!useKernel_) {
+            for (uint32_t t = first; t < end; ++t) assemble(t);
+            return;
+        }
+        SetupClassifyJob job;
+        job.indices = prim_.indices.data();
+        job.first = first;
+        job.count = end - first;
+        job.outcode = outcode_.data();
+        job.noOutcodes = noOutcodes_;
+        job.snapped = snapped_.data();
+        job.width = W_;
+        job.height = H_;
+        job.mirrored = draw_.mirrored;
+        job.cullBackFaces = !material_.doubleSided;
+        job.survivor = survivor_;
+        job.clip = &clip_.data()->x;
+        SetupClassifyResult result;
+        job.result = &result;
+        kernels_.classifySetup(job);
+        chunk_.stats.refusedBeyondLimit += result.refused;
+        chunk_.stats.culledBackFace += result.culledBack;
+        chunk_.stats.coverNoCentre += result.noCentre;
+        // Runs of survivors to set up go to the records kernel, in order; the few the
+        // classifier left undecided between them go the scalar way.
+        for (uint32_t i = 0; i < result.survivors;) {
+            if (survivor_[i] & kSurvivorScalar) {
+                assemble(survivor_[i++] & ~kSurvivorScalar);
+                continue;
+            }
+            uint32_t j = i + 1;
+            while (j < result.survivors && !(survivor_[j] & kSurvivorScalar)) ++j;
+            setupRun(survivor_ + i, j - i);
+            i = j;
+        }
+    }
+
+    static constexpr uint32_t kBatch = 256;  // a multiple of 16 (the widest vector) and of a cluster
+    static_assert(kBatch % kClusterTriangles == 0 && kChunkTriangles % kClusterTriangles == 0);
 
     // Stages 2-3 of one triangle, the scalar way: the rejects that need no setup, the
     // facing (culling uses that of the whole original triangle, facing.h), then setup of
@@ -209,6 +230,8 @@ private:
     const bool noOutcodes_;  // the whole draw is inside the view volume
     const ClipPlanes& planes_;
     const KernelTable& kernels_;
+    const ClusterBounds* clusters_;  // this draw's, null where the test does not apply
+    const ClusterCullFrame& cullFrame_;
     Chunk& chunk_;
     const int W_, H_;
     const bool perspective_;
@@ -220,7 +243,7 @@ private:
 
 void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
                  FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats,
-                 const KernelTable* kernels) {
+                 const KernelTable* kernels, const ClusterCulling* clusters) {
     const KernelTable& kernel = kernels ? *kernels : selectKernels();
     const ClipPlanes planes = makeClipPlanes(g.camera.znear, g.camera.infiniteFar() ? 0.0 : g.camera.zfar,
                                              g.camera.width, g.camera.height);
@@ -237,10 +260,21 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
             chunks.push_back(Chunk{d, first, std::min(kChunkTriangles, n - first), scratch.setup[chunks.size()], {}});
     }
     grid.reset(g.camera.width, g.camera.height, binSize);
+    // Per draw, the cluster test's constants (none where the scene has no bounds for it).
+    std::vector<ClusterCullFrame> cullFrames(scene.draws.size());
+    if (clusters)
+        for (size_t d = 0; d < scene.draws.size(); ++d) {
+            const scene::Draw& draw = scene.draws[d];
+            if (draw.primitive < clusters->perPrimitive.size() && !clusters->perPrimitive[draw.primitive].empty())
+                cullFrames[d] = clusterCullFrame(g.camera, g.matrices, draw, scene.materialOf(draw).doubleSided);
+        }
 
     // Stages 2-4 per chunk, in parallel; each chunk bins into its own lists.
     parallelFor(size_t(0), chunks.size(), [&](size_t i) {
-        ChunkSetup(scene, g, planes, kernel, chunks[i]).run();
+        const scene::Draw& draw = scene.draws[chunks[i].draw];
+        const ClusterBounds* bounds =
+            cullFrames[chunks[i].draw].enabled ? clusters->perPrimitive[draw.primitive].data() : nullptr;
+        ChunkSetup(scene, g, planes, kernel, bounds, cullFrames[chunks[i].draw], chunks[i]).run();
         ThreadBinLists& bins = scratch.bins[i];
         bins.clear();
         binTriangles(grid, chunks[i].out.data(), 0, uint32_t(chunks[i].out.size()), bins);
@@ -253,6 +287,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
         for (const Chunk& c : chunks) {
             stats->trianglesIn += c.stats.trianglesIn;
             stats->culledBackFace += c.stats.culledBackFace;
+            stats->clusterCulled += c.stats.clusterCulled;
             stats->clipped += c.stats.clipped;
             stats->refusedBeyondLimit += c.stats.refusedBeyondLimit;
             stats->coverNoCentre += c.stats.coverNoCentre;

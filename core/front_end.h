@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/binner.h"
+#include "core/cluster_cull.h"
 #include "core/triangle_setup.h"
 #include "core/vertex_stage.h"
 #include "scene/scene.h"
@@ -24,6 +25,7 @@ struct KernelTable;
 struct FrontEndStats {
     uint64_t trianglesIn = 0;      // assembled from the index lists
     uint64_t culledBackFace = 0;   // single-sided back faces
+    uint64_t clusterCulled = 0;    // triangles of clusters dropped whole (cluster_cull.h)
     uint64_t clipped = 0;          // triangles that needed the clipper
     uint64_t refusedBeyondLimit = 0;  // an edge beyond kMaxCoordinatePx that may cross the view
     uint64_t coverNoCentre = 0;    // small triangles dropped before setup: no pixel centre inside
@@ -61,8 +63,10 @@ struct FrontEndScratch {
 /// Runs stages 2-4 into `grid`, whose entries point into `scratch.setup` until the next
 /// call. Buffers are reused between frames to avoid reallocation and page faults.
 /// `kernels`: the table whose setup classifier to use (default: selectKernels()).
+/// `clusters`: the scene's cluster bounds (buildClusterCulling), or null to test every
+/// triangle on its own; the result is the same either way.
 void runFrontEnd(const scene::Scene& scene, const FrameGeometry& geometry, int binSize,
                  FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats,
-                 const KernelTable* kernels = nullptr);
+                 const KernelTable* kernels = nullptr, const ClusterCulling* clusters = nullptr);
 
 }  // namespace tessera

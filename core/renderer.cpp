@@ -44,6 +44,7 @@ Renderer::Renderer(const scene::Scene& scene, const RenderOptions& options)
     if (options_.binSize <= 0 || options_.binSize % kTileSize != 0)
         throw std::invalid_argument("bin size must be a positive multiple of " +
                                     std::to_string(kTileSize));
+    if (options_.clusterCulling) clusters_ = buildClusterCulling(scene_);
 }
 
 void Renderer::render(const CameraSetup& camera, VisibilityBuffer& vb, FrameTargets& targets,
@@ -68,7 +69,8 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     local.transformMs = msSince(t0);
 
     const auto t1 = std::chrono::steady_clock::now();
-    runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_);
+    runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_,
+                options_.clusterCulling ? &clusters_ : nullptr);
     local.frontEndMs = msSince(t1);
 
     const auto t2 = std::chrono::steady_clock::now();

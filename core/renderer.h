@@ -28,6 +28,8 @@ struct RenderOptions {
     std::optional<Isa> isa;          // force a kernel ISA (else TESSERA_ISA, else the best)
     bool specialise = true;          // shade with the kernel for just the streams used
                                      // (false: the generic kernel, to measure the saving)
+    bool clusterCulling = true;      // drop back-facing 64-triangle clusters whole (exact:
+                                     // the same image; false to measure the saving)
 };
 
 /// Wall-clock milliseconds per stage of the last frame, and counters.
@@ -61,6 +63,7 @@ private:
     const scene::Scene& scene_;
     RenderOptions options_;
     FrameGeometry geometry_;
+    ClusterCulling clusters_;  // built once, for single-sided draws (options_.clusterCulling)
     FrontEndScratch frontEnd_;
     BinGrid grid_;
     const KernelTable* kernels_;

@@ -76,6 +76,7 @@ int benchCommand(int argc, char** argv) {
             {"triangles_per_s", tris / (med / 1000.0)},
             {"pixels_per_s", pixels / (med / 1000.0)},
             {"cover_no_centre", stats.frontEnd.coverNoCentre},
+            {"cluster_culled", stats.frontEnd.clusterCulled},
             {"setup_triangles", stats.frontEnd.setupTriangles},
             {"bin_entries", stats.frontEnd.binEntries},
             {"peak_rss_mb", peakRssMb()},
