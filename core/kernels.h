@@ -48,8 +48,8 @@ using ShadeBinFn = void (*)(const ShadeBinJob& job);
 struct ClipPlanes;  // clip.h
 
 /// Stage 1 job (transform_isa.cpp): `count` object-space positions (x y z, packed) to clip
-/// space through a double matrix, rounded once to float (x y z w out), and to eye-relative
-/// world space through a float matrix (x y z out); then each clip vertex's outcode
+/// space through a double matrix, rounded once to float (x y z w out); then each clip
+/// vertex's outcode
 /// (clip.h clipOutcode) and, where it has no kOutUnsnappable bit, its snapped window
 /// position (snap.h; 0, 0 otherwise). Matrices column-major, as glm stores them. Outputs
 /// sized by the caller.
@@ -57,11 +57,9 @@ struct TransformJob {
     const float* positions;
     size_t count;
     const double* objectToClip;  // 16
-    const float* objectToEye;    // 16
     const ClipPlanes* planes;
     int width, height;           // viewport, pixels
     float* clip;                 // 4 per vertex
-    float* eye;                  // 3 per vertex
     uint32_t* outcode;           // 1 per vertex
     int32_t* snapped;            // 2 per vertex (SubpixelXY)
     uint32_t* outcodeUnion = nullptr;  // out (optional): the OR of every vertex's outcode

@@ -95,8 +95,9 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
     const float b1 = float(uv.x), b2 = float(uv.y), b0 = 1.0f - b1 - b2;
 
     // Eye-relative world position of the point and of the triangle's vertices.
-    const std::span<const glm::vec3> pos = g.posEye[d];
-    const glm::vec3 p0 = pos[i0], p1 = pos[i1], p2 = pos[i2];
+    const glm::vec3 p0 = eyeRelativeFromClip(g.eyeFromClip, clip[i0]),
+                    p1 = eyeRelativeFromClip(g.eyeFromClip, clip[i1]),
+                    p2 = eyeRelativeFromClip(g.eyeFromClip, clip[i2]);
     const glm::vec3 p = b0 * p0 + b1 * p1 + b2 * p2;
 
     // Shading normal: interpolated unit vertex normals, else the face normal; the face

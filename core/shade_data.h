@@ -66,14 +66,15 @@ struct ShadeFrame {
     // A row per global vertex: a vertex's values of one stream are adjacent, so a lane
     // reads one row, not three scattered planes. (As separate planes the 9 values of a
     // vertex sat on 9 cache lines, and the 27 gathers of a group of small triangles were
-    // half the shading time of a dense mesh: perf, MetalRoughSpheres.) The first two are
-    // stage 1's own arrays (FrameGeometry::clipRows, eyeRows), read in place. Normals are
+    // half the shading time of a dense mesh: perf, MetalRoughSpheres.) The clip rows are
+    // stage 1's own array (FrameGeometry::clipRows), read in place; eye-relative positions
+    // come from them (eyeA/B/C below), one row fewer to miss in cache a vertex. Normals are
     // turned to world space here, per shaded triangle (through ShadeDraw::normalToWorld):
     // stage 1 turning every vertex's was a third of its time, memory-bound, and most of a
     // dense mesh's vertices are on back faces or between pixel centres (the 4M-triangle
     // height field shades 5% of its triangles).
     const float* clip;    // 4 a vertex: x, y, z, w
-    const float* eye;     // 3 a vertex: x, y, z, world minus eye; one spare float at the end
+    float eyeA[3], eyeB[3], eyeC[3];  // FrameGeometry::eyeFromClip: p = x A + y B + z C
     const float* normal;  // 3 a vertex: the OBJECT normal x, y, z, as stored for a draw with
                           // kDrawUnitNormals, else times a power of two that puts its
                           // largest component in [0.5, 1); 0 = unusable; + 1 spare

@@ -218,7 +218,11 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
 
     ShadeFrame& f = data.frame;
     f.clip = &g.clipRows.data()->x;
-    f.eye = &g.eyeRows.data()->x;
+    for (int k = 0; k < 3; ++k) {
+        f.eyeA[k] = g.eyeFromClip.a[k];
+        f.eyeB[k] = g.eyeFromClip.b[k];
+        f.eyeC[k] = g.eyeFromClip.c[k];
+    }
     f.normal = data.normal.data();
     f.color = data.color.data();
     f.indices = data.indices.data();

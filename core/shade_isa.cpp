@@ -143,7 +143,7 @@ TESSERA_FORCEINLINE vfloatx finiteOrClamped(vfloatx v) {
 // in the same lanes, so both give the same bits.
 struct TriangleLanes {
     vfloatx clipX[3], clipY[3], clipW[3];
-    vec3x eye[3];
+    vec3x eye[3];      // eye-relative world positions, from the clip rows (eyeFromClip)
     vec3x normal[3];   // kNormals only; vertex 0's where the draw has none (unused then)
     vec3x color[3];    // kColors only; likewise
     vintx flags;       // ShadeDrawFlags
@@ -201,6 +201,13 @@ TESSERA_FORCEINLINE vec3x worldNormal(const vfloatx m[9], const vec3x& n) {
     const vec3x unit = w * (vfloatx(1.0f) / select(ok, len, vfloatx(1.0f)));
     return select3(ok, unit, vec3x{vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)});
 }
+// vertex_stage.h eyeRelativeFromClip, lane by lane: (x A + y B) + z C.
+TESSERA_FORCEINLINE vec3x eyeFromClip(const ShadeFrame& f, vfloatx x, vfloatx y, vfloatx z) {
+    return {(vfloatx(f.eyeA[0]) * x + vfloatx(f.eyeB[0]) * y) + vfloatx(f.eyeC[0]) * z,
+            (vfloatx(f.eyeA[1]) * x + vfloatx(f.eyeB[1]) * y) + vfloatx(f.eyeC[1]) * z,
+            (vfloatx(f.eyeA[2]) * x + vfloatx(f.eyeB[2]) * y) + vfloatx(f.eyeC[2]) * z};
+}
+
 // One draw's normal matrix in every lane.
 TESSERA_FORCEINLINE void broadcastNormalMatrix(const ShadeDraw& d, vfloatx m[9]) {
     for (int j = 0; j < 9; ++j) m[j] = vfloatx(d.normalToWorld[j]);
@@ -221,7 +228,7 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
         t.clipX[k] = vfloatx(clip[0]);
         t.clipY[k] = vfloatx(clip[1]);
         t.clipW[k] = vfloatx(clip[3]);
-        t.eye[k] = broadcast3(f.eye + 3 * size_t(v[k]));
+        t.eye[k] = eyeFromClip(f, t.clipX[k], t.clipY[k], vfloatx(clip[2]));
         if constexpr (kNormals) {
             const vec3x n = broadcast3(f.normal + 3 * size_t((d.flags & kDrawHasNormals) ? v[k] : 0u));
             t.normal[k] = (d.flags & kDrawUnitNormals) ? turnedNormal(toWorld, n) : worldNormal(toWorld, n);
@@ -272,9 +279,9 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
     const bool unitNormals = kNormals && all((t.flags & vintx(kDrawUnitNormals)) != vintx(0));
     for (int k = 0; k < 3; ++k) {
         const vintx v = vertexBase + asInt(index[k]);
-        vfloatx clipZ;  // unused
+        vfloatx clipZ;
         gatherRows4<4>(f.clip, v, t.clipX[k], t.clipY[k], clipZ, t.clipW[k]);
-        t.eye[k] = gather3<3>(f.eye, v);
+        t.eye[k] = eyeFromClip(f, t.clipX[k], t.clipY[k], clipZ);
         if constexpr (kNormals) {
             const vec3x n = gather3<3>(f.normal, select(hasNormals, v, vintx(0)));
             t.normal[k] = unitNormals ? turnedNormal(toWorld, n) : worldNormal(toWorld, n);

@@ -1,16 +1,17 @@
 // SPDX-License-Identifier: Apache-2.0
 //
 // transform_isa.cpp — stage 1 kernel, compiled once per ISA: object-space positions to clip
-// space through the double object-to-clip matrix, rounded once to float, and to eye-relative
-// world space through the float object-to-eye matrix, kLanes vertices at a time. Every
+// space through the double object-to-clip matrix, rounded once to float, kLanes vertices
+// at a time. Every
 // product and sum is glm's, in glm's order (mat4 * vec4 = (c0 x + c1 y) + (c2 z + c3 w),
 // w = 1) and without FMA, so every ISA gives the bits of vertex_stage's glm expression
 // (tests/core/transform_test.cpp holds them to it). Then outcodes and snapping, the same
 // decisions as clip.cpp's clipOutcode and snap.h, lane by lane: float compares where
 // those are float, the plane distances in double. No normals: shading turns those of the
 // triangles it shows (shade_data.h); here they were a third of this stage, bound by memory,
-// for vertices most of which no pixel shows (transform_bench, perf). Any worker thread, on
-// its own range.
+// for vertices most of which no pixel shows (transform_bench, perf); nor eye-relative
+// positions, which shading derives from the clip rows (vertex_stage.h EyeFromClip): a
+// second row written per vertex, 12 of its 28 bytes. Any worker thread, on its own range.
 #include <cstddef>
 
 #include "core/clip.h"
@@ -25,13 +26,10 @@ namespace {
 // One vertex the scalar way (the tail of a range): the same operations, lane by lane.
 TESSERA_FORCEINLINE void transformOne(const TransformJob& job, size_t i) {
     const double* m = job.objectToClip;
-    const float* e = job.objectToEye;
     const float* p = job.positions + i * 3;
     const double x = p[0], y = p[1], z = p[2];
     for (int r = 0; r < 4; ++r)
         job.clip[i * 4 + size_t(r)] = float((m[r] * x + m[4 + r] * y) + (m[8 + r] * z + m[12 + r] * 1.0));
-    for (int r = 0; r < 3; ++r)
-        job.eye[i * 3 + size_t(r)] = (e[r] * p[0] + e[4 + r] * p[1]) + (e[8 + r] * p[2] + e[12 + r] * 1.0f);
     const float* c = job.clip + i * 4;
     uint32_t code = clipOutcode(glm::vec4(c[0], c[1], c[2], c[3]), *job.planes);
     SubpixelXY s{0, 0};
@@ -82,11 +80,7 @@ TESSERA_FORCEINLINE void classifyAndSnap(const TransformJob& job, vfloatx x, vfl
 
 void transformPositions(const TransformJob& job) {
     vdoublex m[16];
-    vfloatx e[16];
-    for (int k = 0; k < 16; ++k) {
-        m[k] = vdoublex(job.objectToClip[k]);
-        e[k] = vfloatx(job.objectToEye[k]);
-    }
+    for (int k = 0; k < 16; ++k) m[k] = vdoublex(job.objectToClip[k]);
     size_t i = 0;
     vintx codes(zero);  // the OR of the outcodes, lane by lane
     for (; i + size_t(kLanes) <= job.count; i += size_t(kLanes)) {
@@ -101,9 +95,6 @@ void transformPositions(const TransformJob& job) {
         storeu(reinterpret_cast<int32_t*>(job.outcode + i), code);
         codes |= code;
         storeInterleaved4(job.clip + i * 4, cl[0], cl[1], cl[2], cl[3]);
-        vfloatx eye[3];
-        for (int r = 0; r < 3; ++r) eye[r] = (e[r] * x + e[4 + r] * y) + (e[8 + r] * z + e[12 + r] * vfloatx(1.0f));
-        storeInterleaved3(job.eye + i * 3, eye[0], eye[1], eye[2]);
         alignas(64) int32_t snapX[kLanes], snapY[kLanes];
         storeu(snapX, sx);
         storeu(snapY, sy);

@@ -42,7 +42,16 @@ void FrameGeometry::rebindSpans(const FrameGeometry& from) {
         for (auto& s : spans) s = {rows.data() + (s.data() - fromRows.data()), s.size()};
     };
     rebase(posClip, clipRows, from.clipRows);
-    rebase(posEye, eyeRows, from.eyeRows);
+}
+
+EyeFromClip eyeFromClipOf(const CameraMatrices& m) {
+    EyeFromClip e;
+    for (int r = 0; r < 3; ++r) {
+        e.a[r] = float(m.right[r] / m.scaleX);
+        e.b[r] = float(m.upOrtho[r] / m.scaleY);
+        e.c[r] = float(m.forward[r]);
+    }
+    return e;
 }
 
 FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera,
@@ -99,9 +108,8 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     // At least one row (masked lanes read row 0), and the spare element.
     const size_t rows = std::max<size_t>(vertices, 1) + 1;
     g.clipRows.resize(rows);
-    g.eyeRows.resize(rows);
+    g.eyeFromClip = eyeFromClipOf(g.matrices);
     g.posClip.resize(scene.draws.size());
-    g.posEye.resize(scene.draws.size());
     g.facing.resize(scene.draws.size());
     g.snapped.resize(scene.draws.size());
     g.outcode.resize(scene.draws.size());
@@ -126,7 +134,6 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         const size_t base = g.vertexBase[d], n = prim.positions.size();
         g.posClip[d] = std::span<glm::vec4>(g.clipRows.data() + base, n);
-        g.posEye[d] = std::span<glm::vec3>(g.eyeRows.data() + base, n);
         g.snapped[d].resize(prim.positions.size());
         g.outcode[d].resize(prim.positions.size());
         g.facing[d].resize(scene.materialOf(draw).doubleSided ? prim.triangleCount() : 0);
@@ -144,12 +151,10 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         job.positions = &prim.positions[range.begin].x;
         job.count = range.end - range.begin;
         job.objectToClip = &objectToClip[d][0][0];
-        job.objectToEye = &g.draws[d].objectToEyeWorld[0][0];
         job.planes = &planes;
         job.width = camera.width;
         job.height = camera.height;
         job.clip = &out[range.begin].x;
-        job.eye = &g.posEye[d][range.begin].x;
         job.outcode = &g.outcode[d][range.begin];
         job.outcodeUnion = &rangeCodes[r];
         job.snapped = &g.snapped[d][range.begin].x;

@@ -37,6 +37,22 @@ struct FrameLight {
     float cosOuter = 0.0f, cosInner = 1.0f;
 };
 
+/// The eye-relative world position of a point from its clip coordinates, the inverse of the
+/// camera's view and projection (camera.cpp: clip x = scaleX x_view, y = scaleY y_view,
+/// z = the view depth Z): p = x A + y B + z C with A = right / scaleX, B = up / scaleY,
+/// C = forward, in float, in that order. Shading derives its positions this way from the
+/// clip rows it reads anyway, instead of stage 1 writing a second row per vertex
+/// (every backend and the reference shade through it, so all see the same bits).
+struct EyeFromClip {
+    float a[3] = {1.0f, 0.0f, 0.0f}, b[3] = {0.0f, 1.0f, 0.0f}, c[3] = {0.0f, 0.0f, -1.0f};
+};
+inline glm::vec3 eyeRelativeFromClip(const EyeFromClip& m, const glm::vec4& clip) {
+    glm::vec3 p;
+    for (int r = 0; r < 3; ++r) p[r] = (m.a[r] * clip.x + m.b[r] * clip.y) + m.c[r] * clip.z;
+    return p;
+}
+EyeFromClip eyeFromClipOf(const CameraMatrices& matrices);
+
 /// Everything per frame that depends on the camera but not on pixels (FrameGeometry below).
 struct FrameGeometryFields {
     CameraSetup camera;
@@ -49,12 +65,11 @@ struct FrameGeometryFields {
     // three floats as four).
     std::vector<uint32_t> vertexBase;                 // per draw
     std::vector<std::span<glm::vec4>> posClip;        // per draw, per vertex
-    // Shading inputs per vertex, computed once per frame instead of once per pixel:
-    std::vector<std::span<glm::vec3>> posEye;         // world position minus the eye
-    // (World normals are not here: shading turns the object normals of just the triangles
+    // (Eye-relative positions and world normals are not here: shading derives the first
+    // from the clip rows, eyeFromClip, and turns the object normals of just the triangles
     // it shows, through DrawTransforms::normalToWorldExact; shade_data.h says why.)
-    std::vector<glm::vec4> clipRows;                  // the arrays behind the spans
-    std::vector<glm::vec3> eyeRows;
+    std::vector<glm::vec4> clipRows;                  // the array behind the spans
+    EyeFromClip eyeFromClip;
     std::vector<std::vector<uint8_t>> facing;       // per triangle of a double-sided draw
                                                     // (else empty), a Facing (facing.h)
     // Per vertex, for the front end: snapped window position (valid when the outcode has

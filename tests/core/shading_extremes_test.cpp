@@ -524,8 +524,21 @@ TEST(ShadingExtremes, WorldNormalsInShadingEqualTheDoubleReference) {
         const double err = glm::length(got - want);
         // Equal vertex normals: the vertex normal itself, to float rounding; the unit path's
         // differing ones also carry the float barycentrics' error (the reference's are double).
+        // The face normal is the cross product of float eye-relative positions, each within
+        // ~4 roundings of its distance to the eye (vertex_stage.h EyeFromClip): its direction
+        // within 4 of those over the shortest edge.
+        double bound = unitPath ? 1e-5 : 2e-6;
+        if (!usable && !unitPath) {
+            const glm::dmat4& w = s.draws[d].world;
+            const glm::dvec3 c0(w * glm::dvec4(-1, -1, 0, 1)), c1(w * glm::dvec4(1, -1, 0, 1)),
+                c3(w * glm::dvec4(-1, 1, 0, 1));
+            const double far = std::max({glm::length(c0 - cam.eye), glm::length(c1 - cam.eye), glm::length(c3 - cam.eye)}) +
+                               glm::length(c1 - c0) + glm::length(c3 - c0);
+            const double shortest = std::min(glm::length(c1 - c0), glm::length(c3 - c0));
+            bound += 4.0 * (4.0 * 0x1p-24 * far) / shortest;
+        }
         (unitPath ? maxErrUnit : maxErr) = std::max(unitPath ? maxErrUnit : maxErr, err);
-        wrong += err > (unitPath ? 1e-5 : 2e-6);
+        wrong += err > bound;
         ++checked;
     }
     EXPECT_EQ(wrong, 0u) << "max error " << maxErr << ", unit path " << maxErrUnit;
