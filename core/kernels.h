@@ -125,6 +125,22 @@ struct SetupRecordsJob {
 /// Returns the number of records written.
 using SetupRecordsFn = uint32_t (*)(const SetupRecordsJob& job);
 
+/// Stage 1's facing table job (facing_isa.cpp): the Facing (facing.h vertexFacing) of
+/// triangles [first, first + count) of one double-sided draw, one byte each into out[t].
+/// The draw has fewer than 2^29 vertices and triangles (indices are gathered in int32).
+struct FacingJob {
+    const uint32_t* indices;     // the draw's index list, 3 per triangle
+    uint32_t first, count;
+    const uint32_t* outcode;     // per vertex (clip.h)
+    bool noOutcodes = false;     // every vertex of the draw has outcode 0: `outcode` is not read
+    const SubpixelXY* snapped;   // per vertex; valid where the outcode has no kOutUnsnappable
+    const float* clip;           // per vertex, x y z w (the fallback of unsnappable vertices)
+    int width, height;           // viewport, pixels
+    bool mirrored;               // the node flips winding
+    uint8_t* out;                // indexed by triangle number
+};
+using FacingFn = void (*)(const FacingJob& job);
+
 struct KernelTable {
     Isa isa;
     RasterBinFn rasterBin;   // raster_isa.cpp
@@ -132,6 +148,7 @@ struct KernelTable {
     TransformFn transformPositions;  // transform_isa.cpp
     SetupClassifyFn classifySetup;   // setup_isa.cpp
     SetupRecordsFn setupRecords;     // setup_isa.cpp
+    FacingFn facingTriangles;        // facing_isa.cpp
 };
 
 // The per-ISA entry points; each ISA's table lives in its raster_isa.cpp.
@@ -143,6 +160,10 @@ namespace scalar { void classifySetup(const SetupClassifyJob&); uint32_t setupRe
 namespace sse41 { void classifySetup(const SetupClassifyJob&); uint32_t setupRecords(const SetupRecordsJob&); }
 namespace avx2 { void classifySetup(const SetupClassifyJob&); uint32_t setupRecords(const SetupRecordsJob&); }
 namespace avx512 { void classifySetup(const SetupClassifyJob&); uint32_t setupRecords(const SetupRecordsJob&); }
+namespace scalar { void facingTriangles(const FacingJob&); }
+namespace sse41 { void facingTriangles(const FacingJob&); }
+namespace avx2 { void facingTriangles(const FacingJob&); }
+namespace avx512 { void facingTriangles(const FacingJob&); }
 
 /// The table for `wanted` (else TESSERA_ISA from the environment, else the best the CPU
 /// supports), never above what the CPU supports or what was compiled. Throws

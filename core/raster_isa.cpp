@@ -262,7 +262,7 @@ void rasterBin(const RasterBinJob& job) {
 
 const KernelTable& kernelTable() {
     static constexpr KernelTable kTable{kThisIsa, &rasterBin, &shadeBin, &transformPositions,
-                                         &classifySetup, &setupRecords};
+                                         &classifySetup, &setupRecords, &facingTriangles};
     return kTable;
 }
 

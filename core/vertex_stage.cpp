@@ -177,9 +177,25 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         std::vector<uint8_t>& facing = g.facing[d];
-        for (size_t tri = range.begin; tri < range.end; ++tri)
-            facing[tri] = uint8_t(vertexFacing(&prim.indices[tri * 3], g.posClip[d].data(), g.snapped[d].data(),
-                                               g.outcode[d].data(), camera.width, camera.height, draw.mirrored));
+        if (prim.positions.size() >= (size_t(1) << 29)) {  // beyond the kernel's int32 gathers
+            for (size_t tri = range.begin; tri < range.end; ++tri)
+                facing[tri] = uint8_t(vertexFacing(&prim.indices[tri * 3], g.posClip[d].data(), g.snapped[d].data(),
+                                                   g.outcode[d].data(), camera.width, camera.height, draw.mirrored));
+            return;
+        }
+        FacingJob job;
+        job.indices = prim.indices.data();
+        job.first = uint32_t(range.begin);
+        job.count = uint32_t(range.end - range.begin);
+        job.outcode = g.outcode[d].data();
+        job.noOutcodes = g.outcodeUnion[d] == 0;
+        job.snapped = g.snapped[d].data();
+        job.clip = &g.posClip[d].data()->x;
+        job.width = camera.width;
+        job.height = camera.height;
+        job.mirrored = draw.mirrored;
+        job.out = facing.data();
+        kernel.facingTriangles(job);
     });
 }
 
