@@ -132,16 +132,28 @@ TESSERA_FORCEINLINE vfloat16 gather(const float* base, vint16 idx) {
 /// a[i], b[i], c[i], d[i] = the four floats at base + kStride * idx[i]: kLanes rows of a
 /// flat per-vertex array (kStride 4: x y z w; 3: x y z and the next row's first float, so
 /// the array needs one readable float after its last row). One unaligned load per row and
-/// a transpose on SSE4.1 and AVX2, a fraction of the micro-ops of three or four 32-bit
-/// gathers; gathers on AVX-512 (those unused compile away). Moves bits only.
+/// a 4x4 transpose per 128-bit block, as on SSE4.1 and AVX2: four 16-lane gathers were
+/// most of the shading kernel's samples on the dragon on an AMD Zen 4 core (perf), whose
+/// gathers issue a load per lane, and Intel's are slower still under the GDS microcode
+/// mitigation. Moves bits only.
 template <int kStride>
 TESSERA_FORCEINLINE void gatherRows4(const float* base, vint16 idx, vfloat16& a, vfloat16& b, vfloat16& c,
                                      vfloat16& d) {
-    const __m512i at = _mm512_mullo_epi32(idx.v, _mm512_set1_epi32(kStride));
-    a.v = _mm512_i32gather_ps(at, base, 4);
-    b.v = _mm512_i32gather_ps(at, base + 1, 4);
-    c.v = _mm512_i32gather_ps(at, base + 2, 4);
-    d.v = _mm512_i32gather_ps(at, base + 3, 4);
+    alignas(64) int32_t at[16];
+    _mm512_store_si512(at, idx.v);
+    auto row = [&](int l) { return _mm_loadu_ps(base + kStride * size_t(uint32_t(at[l]))); };
+    // Rows l, l + 4, l + 8, l + 12 in the four blocks: block j then holds rows 4j .. 4j + 3.
+    auto blocks = [&](int l) {
+        const __m512 r = _mm512_insertf32x4(_mm512_castps128_ps512(row(l)), row(l + 4), 1);
+        return _mm512_insertf32x4(_mm512_insertf32x4(r, row(l + 8), 2), row(l + 12), 3);
+    };
+    const __m512 r0 = blocks(0), r1 = blocks(1), r2 = blocks(2), r3 = blocks(3);
+    const __m512 t0 = _mm512_unpacklo_ps(r0, r1), t1 = _mm512_unpacklo_ps(r2, r3);  // x0 x1 y0 y1, x2 x3 y2 y3
+    const __m512 t2 = _mm512_unpackhi_ps(r0, r1), t3 = _mm512_unpackhi_ps(r2, r3);  // z0 z1 w0 w1, z2 z3 w2 w3
+    a.v = _mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
+    b.v = _mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2));
+    c.v = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    d.v = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
 }
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vfloat16 operator+(vfloat16 a, vfloat16 b) { return _mm512_add_ps(a.v, b.v); }

@@ -102,8 +102,8 @@ TESSERA_FORCEINLINE vfloat4 gather(const float* base, vint4 idx) {
 /// a[i], b[i], c[i], d[i] = the four floats at base + kStride * idx[i]: kLanes rows of a
 /// flat per-vertex array (kStride 4: x y z w; 3: x y z and the next row's first float, so
 /// the array needs one readable float after its last row). One unaligned load per row and
-/// a transpose on SSE4.1 and AVX2, a fraction of the micro-ops of three or four 32-bit
-/// gathers; gathers on AVX-512 (those unused compile away). Moves bits only.
+/// a transpose on every SIMD ISA, a fraction of the micro-ops of three or four 32-bit
+/// gathers (AVX-512 too: simd/avx512/vfloat16.h has the numbers). Moves bits only.
 template <int kStride>
 TESSERA_FORCEINLINE void gatherRows4(const float* base, vint4 idx, vfloat4& a, vfloat4& b, vfloat4& c, vfloat4& d) {
     auto row = [&](int l) { return _mm_loadu_ps(base + kStride * size_t(uint32_t(_mm_extract_epi32(idx.v, l)))); };

@@ -128,7 +128,7 @@ TESSERA_ISA_TEST(VFloat, Gather) {
 // computed), read through indices in any order, repeats and row 0 included.
 template <int kStride>
 void expectRowsGathered() {
-    std::vector<float> rows(kStride * 64 + 1);  // the spare float a stride-3 row load reads
+    std::vector<float> rows(kStride * 63 + 4);  // row 63 reads 4 floats: a stride-3 row one spare
     for (size_t i = 0; i < rows.size(); ++i) rows[i] = __builtin_bit_cast(float, uint32_t(0x7FC00000u + i * 977u));
     rows[kStride * 5 + 1] = -0.0f;
     alignas(64) int32_t at[kLanes];
@@ -149,6 +149,7 @@ void expectRowsGathered() {
 }
 
 TESSERA_ISA_TEST(VFloat, GatherRows4ReadsFourFloatsAtEachRow) {
+    expectRowsGathered<1>();  // index triples: overlapping rows
     expectRowsGathered<3>();
     expectRowsGathered<4>();
 }
