@@ -66,7 +66,8 @@ TESSERA_FORCEINLINE vint8 gather(const int32_t* base, vint8 idx) {
 // --- Arithmetic ---
 /// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
 /// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
-/// 64-bit gathers and a deinterleave: half the elements of two 32-bit gathers.
+/// pairs an XMM register (movq, movhpd) and a deinterleave, no gathers (simd/avx512/vint16.h
+/// says why).
 TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint8 idx, vint8& first, vint8& second) {
     alignas(32) int32_t at[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(at), idx.v);

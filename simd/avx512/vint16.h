@@ -56,14 +56,26 @@ TESSERA_FORCEINLINE vint16 gather(const int32_t* base, vint16 idx) {
 }
 
 /// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
-/// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
-/// 64-bit gathers and a deinterleave: half the elements of two 32-bit gathers.
+/// 32-bit words (x and y of a packed point), every pair in range. Two pairs an XMM register
+/// (movq, movhpd), four registers a ZMM and a deinterleave, as on AVX2: the two 64-bit
+/// gathers this replaces cost more on AMD Zen 4 cores (a load per lane, like the row
+/// gathers of gatherRows4). Moves bits only.
 TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint16 idx, vint16& first, vint16& second) {
-    const __m512i g0 = _mm512_i32gather_epi64(_mm512_castsi512_si256(idx.v), base, 8);       // lanes 0-7
-    const __m512i g1 = _mm512_i32gather_epi64(_mm512_extracti64x4_epi64(idx.v, 1), base, 8);  // lanes 8-15
-    const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-    first.v = _mm512_permutex2var_epi32(g0, even, g1);
-    second.v = _mm512_permutex2var_epi32(g0, _mm512_add_epi32(even, _mm512_set1_epi32(1)), g1);
+    alignas(64) int32_t at[16];
+    _mm512_store_si512(at, idx.v);
+    auto pairs = [&](int l, int m) {
+        const __m128d lo = _mm_castsi128_pd(
+            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + 2 * size_t(uint32_t(at[l])))));
+        return _mm_castpd_ps(_mm_loadh_pd(lo, reinterpret_cast<const double*>(base + 2 * size_t(uint32_t(at[m])))));
+    };
+    // Block j of a: pairs 4j, 4j + 1; of b: pairs 4j + 2, 4j + 3.
+    auto blocks = [&](int l) {
+        const __m512 r = _mm512_insertf32x4(_mm512_castps128_ps512(pairs(l, l + 1)), pairs(l + 4, l + 5), 1);
+        return _mm512_insertf32x4(_mm512_insertf32x4(r, pairs(l + 8, l + 9), 2), pairs(l + 12, l + 13), 3);
+    };
+    const __m512 a = blocks(0), b = blocks(2);
+    first.v = _mm512_castps_si512(_mm512_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)));
+    second.v = _mm512_castps_si512(_mm512_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
 }
 
 // --- Arithmetic ---

@@ -158,7 +158,8 @@ TESSERA_FORCEINLINE vint_n<N> gather(const int32_t* base, vint_n<N> idx) {
 
 /// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
 /// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
-/// 64-bit gathers and a deinterleave: half the elements of two 32-bit gathers.
+/// pairs an XMM register (movq, movhpd) and a deinterleave, no gathers (simd/avx512/vint16.h
+/// says why).
 template <int N>
 TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint_n<N> idx, vint_n<N>& first, vint_n<N>& second) {
     for (int i = 0; i < N; ++i) {

@@ -71,7 +71,8 @@ TESSERA_FORCEINLINE vint4 gather(const int32_t* base, vint4 idx) {
 
 /// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
 /// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
-/// 64-bit gathers and a deinterleave: half the elements of two 32-bit gathers.
+/// pairs an XMM register (movq, movhpd) and a deinterleave, no gathers (simd/avx512/vint16.h
+/// says why).
 TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint4 idx, vint4& first, vint4& second) {
     // Emulated: one 64-bit load per lane, then the pairs split into x and y planes.
     const __m128i p0 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + 2 * size_t(uint32_t(_mm_extract_epi32(idx.v, 0)))));
