@@ -142,11 +142,9 @@ TESSERA_FORCEINLINE void gatherRows4(const float* base, vint16 idx, vfloat16& a,
     alignas(64) int32_t at[16];
     _mm512_store_si512(at, idx.v);
     auto row = [&](int l) { return _mm_loadu_ps(base + kStride * size_t(uint32_t(at[l]))); };
-    // Rows l, l + 4, l + 8, l + 12 in the four blocks: block j then holds rows 4j .. 4j + 3.
-    auto blocks = [&](int l) {
-        const __m512 r = _mm512_insertf32x4(_mm512_castps128_ps512(row(l)), row(l + 4), 1);
-        return _mm512_insertf32x4(_mm512_insertf32x4(r, row(l + 8), 2), row(l + 12), 3);
-    };
+    // Rows l, l + 4, l + 8, l + 12 in the four blocks: block j then holds rows 4j .. 4j + 3,
+    // and the per-block transpose below is AVX2's per-half one (vfloat8.h), block-wide.
+    auto blocks = [&](int l) { return detail::fromBlocks(row(l), row(l + 4), row(l + 8), row(l + 12)); };
     const __m512 r0 = blocks(0), r1 = blocks(1), r2 = blocks(2), r3 = blocks(3);
     const __m512 t0 = _mm512_unpacklo_ps(r0, r1), t1 = _mm512_unpacklo_ps(r2, r3);  // x0 x1 y0 y1, x2 x3 y2 y3
     const __m512 t2 = _mm512_unpackhi_ps(r0, r1), t3 = _mm512_unpackhi_ps(r2, r3);  // z0 z1 w0 w1, z2 z3 w2 w3

@@ -55,6 +55,15 @@ TESSERA_FORCEINLINE vint16 gather(const int32_t* base, vint16 idx) {
     return _mm512_i32gather_epi32(idx.v, base, 4);
 }
 
+namespace detail {
+/// The register whose 128-bit block j is bj: four XMM loads in one ZMM, the first step of
+/// the row loads that stand in for gathers here (gatherPairs) and in vfloat16.h (gatherRows4).
+TESSERA_FORCEINLINE __m512 fromBlocks(__m128 b0, __m128 b1, __m128 b2, __m128 b3) {
+    const __m512 r = _mm512_insertf32x4(_mm512_castps128_ps512(b0), b1, 1);
+    return _mm512_insertf32x4(_mm512_insertf32x4(r, b2, 2), b3, 3);
+}
+}  // namespace detail
+
 /// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
 /// 32-bit words (x and y of a packed point), every pair in range. Two pairs an XMM register
 /// (movq, movhpd), four registers a ZMM and a deinterleave, as on AVX2: the two 64-bit
@@ -69,11 +78,8 @@ TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint16 idx, vint16& fi
         return _mm_castpd_ps(_mm_loadh_pd(lo, reinterpret_cast<const double*>(base + 2 * size_t(uint32_t(at[m])))));
     };
     // Block j of a: pairs 4j, 4j + 1; of b: pairs 4j + 2, 4j + 3.
-    auto blocks = [&](int l) {
-        const __m512 r = _mm512_insertf32x4(_mm512_castps128_ps512(pairs(l, l + 1)), pairs(l + 4, l + 5), 1);
-        return _mm512_insertf32x4(_mm512_insertf32x4(r, pairs(l + 8, l + 9), 2), pairs(l + 12, l + 13), 3);
-    };
-    const __m512 a = blocks(0), b = blocks(2);
+    const __m512 a = detail::fromBlocks(pairs(0, 1), pairs(4, 5), pairs(8, 9), pairs(12, 13));
+    const __m512 b = detail::fromBlocks(pairs(2, 3), pairs(6, 7), pairs(10, 11), pairs(14, 15));
     first.v = _mm512_castps_si512(_mm512_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)));
     second.v = _mm512_castps_si512(_mm512_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
 }
