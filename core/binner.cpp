@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "core/facing.h"
 #include "core/scheduler.h"
 
 namespace tessera {
@@ -18,8 +19,10 @@ void BinGrid::reset(int w, int h, int size) {
     const size_t n = size_t(binsX) * size_t(binsY);
     if (lists.size() == n) {
         for (auto& l : lists) l.clear();  // keep the capacity of the last frame
+        for (auto& l : deferred) l.clear();
     } else {
         lists.assign(n, {});
+        deferred.assign(n, {});
     }
 }
 
@@ -33,28 +36,52 @@ RectPx BinGrid::binRect(int bx, int by) const {
 }
 
 void ThreadBinLists::clear() {
-    for (uint32_t bin : touched) lists[bin].clear();
+    for (uint32_t bin : touched) {
+        lists[bin].clear();
+        deferred[bin].clear();
+    }
     touched.clear();
 }
 
-void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count,
-                  ThreadBinLists& lists) {
-    if (lists.lists.size() != grid.binCount()) {  // another grid: nothing of the old one is kept
-        lists.lists.assign(grid.binCount(), {});
-        lists.touched.clear();
-    }
+namespace {
+
+// binTriangles' loop; kSplit: a facing table sends back faces to the deferred lists (a
+// separate copy, so that the common single-sided case pays nothing for it: callgrind,
+// dragon, 15% more binning instructions with the test in every iteration).
+template <bool kSplit>
+void binInto(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count, ThreadBinLists& lists,
+             const uint8_t* facing) {
     for (uint32_t i = first; i < first + count; ++i) {
         const RectPx& b = tris[i].bbox;
+        const bool deferred = kSplit && facing[tris[i].primId] == uint8_t(Facing::Back);
+        std::vector<std::vector<const SetupTriangle*>>& kind = deferred ? lists.deferred : lists.lists;
         const int bx0 = b.x0 / grid.binSize, bx1 = (b.x1 - 1) / grid.binSize;
         const int by0 = b.y0 / grid.binSize, by1 = (b.y1 - 1) / grid.binSize;
         for (int by = by0; by <= by1; ++by)
             for (int bx = bx0; bx <= bx1; ++bx) {
                 const uint32_t bin = uint32_t(by) * uint32_t(grid.binsX) + uint32_t(bx);
-                std::vector<const SetupTriangle*>& list = lists.lists[bin];
-                if (list.empty()) lists.touched.push_back(bin);
+                std::vector<const SetupTriangle*>& list = kind[bin];
+                // A bin is touched when the first entry of either kind arrives.
+                if (list.empty() && (deferred ? lists.lists : lists.deferred)[bin].empty())
+                    lists.touched.push_back(bin);
                 list.push_back(&tris[i]);
             }
     }
+}
+
+}  // namespace
+
+void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count,
+                  ThreadBinLists& lists, const uint8_t* facing) {
+    if (lists.lists.size() != grid.binCount()) {  // another grid: nothing of the old one is kept
+        lists.lists.assign(grid.binCount(), {});
+        lists.deferred.assign(grid.binCount(), {});
+        lists.touched.clear();
+    }
+    if (facing)
+        binInto<true>(grid, tris, first, count, lists, facing);
+    else
+        binInto<false>(grid, tris, first, count, lists, nullptr);
 }
 
 void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
@@ -66,12 +93,20 @@ void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
     for (uint32_t c = 0; c < chunks.size(); ++c)
         for (uint32_t bin : chunks[c].touched)
             if (bin < sources.size()) sources[bin].push_back(c);
-    parallelFor(size_t(0), grid.binCount(), [&](size_t bin) {
-        std::vector<const SetupTriangle*>& dst = grid.lists[bin];
+    const auto merge = [&](size_t bin, std::vector<std::vector<const SetupTriangle*>> BinGrid::*gridKind,
+                           std::vector<std::vector<const SetupTriangle*>> ThreadBinLists::*chunkKind) {
+        std::vector<const SetupTriangle*>& dst = (grid.*gridKind)[bin];
         size_t total = dst.size();
-        for (uint32_t c : sources[bin]) total += chunks[c].lists[bin].size();
+        for (uint32_t c : sources[bin]) total += (chunks[c].*chunkKind)[bin].size();
         dst.reserve(total);
-        for (uint32_t c : sources[bin]) dst.insert(dst.end(), chunks[c].lists[bin].begin(), chunks[c].lists[bin].end());
+        for (uint32_t c : sources[bin]) {
+            const std::vector<const SetupTriangle*>& src = (chunks[c].*chunkKind)[bin];
+            dst.insert(dst.end(), src.begin(), src.end());
+        }
+    };
+    parallelFor(size_t(0), grid.binCount(), [&](size_t bin) {
+        merge(bin, &BinGrid::lists, &ThreadBinLists::lists);
+        merge(bin, &BinGrid::deferred, &ThreadBinLists::deferred);
     });
 }
 

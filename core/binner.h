@@ -13,28 +13,33 @@
 namespace tessera {
 
 /// Per bin, the triangles whose bounding box touches it, in submission order (needed for
-/// the contract's depth-tie rule and a deterministic image). Entries point into the
-/// front end's per-chunk setup arrays, which stay put until the frame is rasterized.
+/// the contract's depth-tie rule and a deterministic image), in two lists: `lists`, and
+/// `deferred` for the back faces of double-sided draws that the front end sets aside (its
+/// `deferBackFaces`), which raster draws after the bin's other triangles (raster.h says
+/// why and how that keeps the image). Entries point into the front end's per-chunk setup
+/// arrays, which stay put until the frame is rasterized.
 struct BinGrid {
     int binSize = kDefaultBinSize;  // pixels; a multiple of kTileSize
     int binsX = 0, binsY = 0;
     int width = 0, height = 0;
-    std::vector<std::vector<const SetupTriangle*>> lists;  // binsY * binsX, row-major
+    std::vector<std::vector<const SetupTriangle*>> lists;     // binsY * binsX, row-major
+    std::vector<std::vector<const SetupTriangle*>> deferred;  // the same bins
     // mergeBinLists' scratch: per bin, the chunks with entries for it, in chunk order.
     std::vector<std::vector<uint32_t>> sourceChunks;
 
     void reset(int width, int height, int binSize);
     RectPx binRect(int bx, int by) const;
     size_t binCount() const { return lists.size(); }
+    bool binEmpty(size_t bin) const { return lists[bin].empty() && deferred[bin].empty(); }
 };
 
 /// A thread's private lists for a contiguous chunk of triangles, merged in chunk order.
-/// `touched` names the bins whose lists are not empty, in the order they were first
+/// `touched` names the bins whose lists (either kind) are not empty, in the order they were first
 /// appended to: a chunk of a dense mesh touches a handful of a 1080p frame's 510 bins,
 /// and the merge and the clear visit only those (visiting every list of every chunk,
 /// 977 x 510 for the 4M-triangle height field, was 6% of its frame: perf).
 struct ThreadBinLists {
-    std::vector<std::vector<const SetupTriangle*>> lists;
+    std::vector<std::vector<const SetupTriangle*>> lists, deferred;
     std::vector<uint32_t> touched;
 
     /// Empties the touched lists (keeping their capacity) and `touched`.
@@ -43,9 +48,10 @@ struct ThreadBinLists {
 
 /// Appends each triangle of tris[first, first + count) to every bin its pixel
 /// bounding box overlaps. Called per worker thread on a contiguous chunk; writes only to
-/// `lists`, which that thread owns.
+/// `lists`, which that thread owns. `facing`, where not null, is the chunk's draw's Facing
+/// per primId (facing.h): its back faces go to the deferred lists.
 void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count,
-                  ThreadBinLists& lists);
+                  ThreadBinLists& lists, const uint8_t* facing = nullptr);
 
 /// Concatenates chunk lists into the grid, chunk by chunk: submission order is kept
 /// whatever the thread count. Parallel over bins.

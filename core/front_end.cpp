@@ -243,7 +243,7 @@ private:
 
 void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
                  FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats,
-                 const KernelTable* kernels, const ClusterCulling* clusters) {
+                 const KernelTable* kernels, const ClusterCulling* clusters, bool deferBackFaces) {
     const KernelTable& kernel = kernels ? *kernels : selectKernels();
     const ClipPlanes planes = makeClipPlanes(g.camera.znear, g.camera.infiniteFar() ? 0.0 : g.camera.zfar,
                                              g.camera.width, g.camera.height);
@@ -269,6 +269,11 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
                 cullFrames[d] = clusterCullFrame(g.camera, g.matrices, draw, scene.materialOf(draw).doubleSided);
         }
 
+    // Deferral reorders draws within a bin; raster's tie rule for the deferred ones then
+    // compares (instId, primId), which is submission order only where instIds increase.
+    for (size_t d = 1; d < scene.draws.size() && deferBackFaces; ++d)
+        deferBackFaces = scene.draws[d - 1].instId < scene.draws[d].instId;
+
     // Stages 2-4 per chunk, in parallel; each chunk bins into its own lists.
     parallelFor(size_t(0), chunks.size(), [&](size_t i) {
         const scene::Draw& draw = scene.draws[chunks[i].draw];
@@ -277,7 +282,11 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
         ChunkSetup(scene, g, planes, kernel, bounds, cullFrames[chunks[i].draw], chunks[i]).run();
         ThreadBinLists& bins = scratch.bins[i];
         bins.clear();
-        binTriangles(grid, chunks[i].out.data(), 0, uint32_t(chunks[i].out.size()), bins);
+        // Stage 1's facing table exists for double-sided draws only.
+        const uint8_t* facing = deferBackFaces && chunks[i].draw < g.facing.size() && !g.facing[chunks[i].draw].empty()
+                                    ? g.facing[chunks[i].draw].data()
+                                    : nullptr;
+        binTriangles(grid, chunks[i].out.data(), 0, uint32_t(chunks[i].out.size()), bins, facing);
     });
     // Merge in chunk order: every bin keeps submission order.
     mergeBinLists(grid, scratch.bins);
@@ -294,6 +303,8 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
             stats->setupTriangles += c.out.size();
         }
         for (const auto& l : grid.lists) stats->binEntries += l.size();
+        for (const auto& l : grid.deferred) stats->deferredEntries += l.size();
+        stats->binEntries += stats->deferredEntries;
     }
 }
 

@@ -31,6 +31,7 @@ struct FrontEndStats {
     uint64_t coverNoCentre = 0;    // small triangles dropped before setup: no pixel centre inside
     uint64_t setupTriangles = 0;   // records handed to raster (clipped pieces count apart)
     uint64_t binEntries = 0;       // (bin, triangle) pairs
+    uint64_t deferredEntries = 0;  // of those, double-sided back faces deferred (BinGrid)
 };
 
 /// An allocator whose resize() leaves new elements unwritten instead of zeroing them: the
@@ -65,8 +66,14 @@ struct FrontEndScratch {
 /// `kernels`: the table whose setup classifier to use (default: selectKernels()).
 /// `clusters`: the scene's cluster bounds (buildClusterCulling), or null to test every
 /// triangle on its own; the result is the same either way.
+/// `deferBackFaces`: bin the back faces of double-sided draws into the grid's deferred
+/// lists, which raster draws last, skipping the tiles already nearer than them (raster.h);
+/// the image is the same either way. Only where the draws are in increasing instId order,
+/// which makes submission order the contract's (instId, primId) order that raster's tie
+/// rule for deferred triangles compares (every loaded or built scene is).
 void runFrontEnd(const scene::Scene& scene, const FrameGeometry& geometry, int binSize,
                  FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats,
-                 const KernelTable* kernels = nullptr, const ClusterCulling* clusters = nullptr);
+                 const KernelTable* kernels = nullptr, const ClusterCulling* clusters = nullptr,
+                 bool deferBackFaces = true);
 
 }  // namespace tessera

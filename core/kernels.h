@@ -28,10 +28,14 @@ constexpr int tileMajorIndex(int x, int y, int tilesX) {
 /// row by row, 64 pixels each, row-major inside a tile, so every SIMD row group is one
 /// contiguous load; tileMajorIndex), then copies the bin out to the row-major visibility
 /// buffer.
+/// `deferred` triangles (BinGrid) go after all of `triangles`, only into the pixels whose
+/// stored key they may beat (raster.h).
 struct RasterBinJob {
     RectPx binRect;                 // pixels of this bin, clipped to the image
     const SetupTriangle* const* triangles;  // submission order
     uint32_t triangleCount;
+    const SetupTriangle* const* deferred = nullptr;  // submission order among themselves
+    uint32_t deferredCount = 0;
     double* depthKey;               // visibility buffer, row-major, `stride` pixels a row;
                                     // null: the depth keys are not kept (ids only)
     uint32_t* instId;
@@ -40,6 +44,7 @@ struct RasterBinJob {
     double* scratchDepth;           // at least binTiles * 64 entries each, per thread
     uint32_t* scratchInst;
     uint32_t* scratchPrim;
+    double* scratchTileFloor = nullptr;  // binTiles entries; needed where deferredCount > 0
 };
 using RasterBinFn = void (*)(const RasterBinJob& job);
 

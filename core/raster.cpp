@@ -46,6 +46,7 @@ void RasterScratch::reserveFor(int binSize) {
         depth.resize(n);
         inst.resize(n);
         prim.resize(n);
+        tileFloor.resize(n / (kTileSize * kTileSize));
     }
 }
 
@@ -57,6 +58,10 @@ void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, Visi
     job.binRect = grid.binRect(int(bin % size_t(grid.binsX)), int(bin / size_t(grid.binsX)));
     job.triangles = list.data();
     job.triangleCount = uint32_t(list.size());
+    if (bin < grid.deferred.size()) {
+        job.deferred = grid.deferred[bin].data();
+        job.deferredCount = uint32_t(grid.deferred[bin].size());
+    }
     job.depthKey = vb.depthKey.empty() ? nullptr : vb.depthKey.data();  // null: not kept
     job.instId = vb.instId.data();
     job.primId = vb.primId.data();
@@ -64,6 +69,7 @@ void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, Visi
     job.scratchDepth = scratch.depth.data();
     job.scratchInst = scratch.inst.data();
     job.scratchPrim = scratch.prim.data();
+    job.scratchTileFloor = scratch.tileFloor.data();
     kernels.rasterBin(job);
 }
 

@@ -33,13 +33,22 @@ uint64_t tileCoverage(const SetupTriangle& tri, const RectPx& tile);
 struct RasterScratch {
     std::vector<double> depth;
     std::vector<uint32_t> inst, prim;
+    std::vector<double> tileFloor;  // per tile, for the deferred triangles
     void reserveFor(int binSize);
 };
 
 /// Rasterizes every triangle of bin `bin` into `vb` with the kernel table's ISA, in list
 /// order: a fragment replaces the stored one only when strictly nearer, so on equal depth
-/// the earlier triangle keeps the pixel. Called per worker thread on its own bin, with
-/// that thread's scratch.
+/// the earlier triangle keeps the pixel. Then the bin's deferred triangles (BinGrid), for
+/// which order alone no longer decides ties: a deferred fragment also replaces an equally
+/// deep one of a triangle later in (instId, primId) order, the contract's submission
+/// order, so the winner of every pixel is the one the single in-order pass would keep,
+/// whatever was deferred. What deferral buys: a deferred triangle cannot take a pixel whose
+/// stored key is above its own nearest key, so it leaves those pixels out before the
+/// coverage test (a compare per row group), and most of a hidden one's tiles with them.
+/// On a closed double-sided mesh that is most back faces: drawn after the front faces that
+/// hide them, where in submission order the two interleave. Called per worker
+/// thread on its own bin, with that thread's scratch.
 void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, VisibilityBuffer& vb,
                RasterScratch& scratch);
 

@@ -5,7 +5,8 @@
 // (scalar, 64-bit), 8x8 tile coverage (SIMD, 32-bit, when the triangle's edge steps fit;
 // else the exact 64-bit scalar loop), the depth test in double (frame_targets.h says why)
 // and the write of depth + ids, kLanes pixels at a time, into a tile-major scratch that is
-// copied out to the row-major visibility buffer at the end. Integer coverage and a fixed
+// copied out to the row-major visibility buffer at the end; the bin's deferred triangles
+// last, only where they may be nearer (raster.h). Integer coverage and a fixed
 // order of IEEE double operations (no FMA) make every ISA's buffer bit-identical to the
 // scalar build's. One worker thread per bin.
 #include <cstdint>
@@ -114,23 +115,149 @@ constexpr int kSmallAreaPixels = 4;
 // How many triangles ahead rasterBin prefetches their records.
 constexpr uint32_t kPrefetchAhead = 8;
 
+// A deferred triangle's fragment at a depth tie (key == old) wins where the stored pixel's
+// triangle comes later in (instId, primId) order, the contract's submission order
+// (raster.h); never over the background, which an in-order pass never writes at a tie.
+TESSERA_FORCEINLINE bool winsTie(const SetupTriangle& t, uint32_t oldInst, uint32_t oldPrim) {
+    return oldInst != kNoId && (t.instId < oldInst || (t.instId == oldInst && t.primId < oldPrim));
+}
+
+// The tiles [itx0, itx1] x [ity0, ity1] of the bin all have a floor (raster.h) above the
+// triangle's nearest key: none of their pixels can take it.
+TESSERA_FORCEINLINE bool belowFloors(const SetupTriangle& t, const double* floor, int tilesX, int itx0, int itx1,
+                                     int ity0, int ity1) {
+    for (int ity = ity0; ity <= ity1; ++ity)
+        for (int itx = itx0; itx <= itx1; ++itx)
+            if (!(t.depth.keyMax < floor[ity * tilesX + itx])) return false;
+    return true;
+}
+
+template <bool kDeferred>
 TESSERA_FORCEINLINE void smallTriangle(const RasterBinJob& job, const SetupTriangle& t, const RectPx& area,
                                        int tilesX) {
     const RectPx& bin = job.binRect;
     for (int y = area.y0; y < area.y1; ++y)
         for (int x = area.x0; x < area.x1; ++x) {
+            const int i = tileMajorIndex(x - bin.x0, y - bin.y0, tilesX);
+            // A deferred triangle cannot take a pixel already nearer than all of it.
+            if (kDeferred && t.depth.keyMax < job.scratchDepth[i]) continue;
             const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
             if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) < 0) continue;
             const int tx = bin.x0 + (x - bin.x0) / kTileSize * kTileSize;
             const int ty = bin.y0 + (y - bin.y0) / kTileSize * kTileSize;
             const double key = depthKeyAt(t, tx, ty, x, y);
-            const int i = tileMajorIndex(x - bin.x0, y - bin.y0, tilesX);
-            if (key > job.scratchDepth[i]) {
+            const bool wins = kDeferred ? key > job.scratchDepth[i] ||
+                                              (key == job.scratchDepth[i] &&
+                                               winsTie(t, job.scratchInst[i], job.scratchPrim[i]))
+                                        : key > job.scratchDepth[i];
+            if (wins) {
                 job.scratchDepth[i] = key;
                 job.scratchInst[i] = t.instId;
                 job.scratchPrim[i] = t.primId;
             }
         }
+}
+
+// One triangle into the bin's scratch, tile by tile. kDeferred: a triangle of the second
+// pass, which leaves out the pixels already nearer than all of it (before coverage: most
+// of a hidden back face's tiles then cost a compare per row group) and also wins ties
+// by winsTie.
+template <bool kDeferred>
+TESSERA_FORCEINLINE void rasterTriangle(const RasterBinJob& job, const SetupTriangle& t, int tilesX,
+                                        const GroupOffsets& o) {
+    const RectPx& bin = job.binRect;
+    // The part of the bin the triangle's box covers, tile by tile.
+    const RectPx area{t.bbox.x0 > bin.x0 ? t.bbox.x0 : bin.x0, t.bbox.y0 > bin.y0 ? t.bbox.y0 : bin.y0,
+                      t.bbox.x1 < bin.x1 ? t.bbox.x1 : bin.x1, t.bbox.y1 < bin.y1 ? t.bbox.y1 : bin.y1};
+    if (area.empty()) return;
+    const int itx0 = (area.x0 - bin.x0) / kTileSize, itx1 = (area.x1 - 1 - bin.x0) / kTileSize;
+    const int ity0 = (area.y0 - bin.y0) / kTileSize, ity1 = (area.y1 - 1 - bin.y0) / kTileSize;
+    const bool small = (area.x1 - area.x0) * (area.y1 - area.y0) <= kSmallAreaPixels;
+    if constexpr (kDeferred) {
+        // A small triangle's one to four tiles at once; a larger one's below, tile by tile.
+        if (small && belowFloors(t, job.scratchTileFloor, tilesX, itx0, itx1, ity0, ity1)) return;
+    }
+    if (small) return smallTriangle<kDeferred>(job, t, area, tilesX);
+    const vdoublex dDx(t.depth.kx), dDy(t.depth.ky);
+    const vdoublex keyMin(t.depth.keyMin), keyMax(t.depth.keyMax);
+    const vintx inst(int32_t(t.instId)), prim(int32_t(t.primId));
+    for (int ity = ity0; ity <= ity1; ++ity) {
+        for (int itx = itx0; itx <= itx1; ++itx) {
+            const int tx = bin.x0 + itx * kTileSize, ty = bin.y0 + ity * kTileSize;
+            const RectPx r{area.x0 > tx ? area.x0 : tx, area.y0 > ty ? area.y0 : ty,
+                           area.x1 < tx + kTileSize ? area.x1 : tx + kTileSize,
+                           area.y1 < ty + kTileSize ? area.y1 : ty + kTileSize};
+            const int tileBase = (ity * tilesX + itx) * kTilePixels;
+            uint64_t mask = rectMask(r, tx, ty);
+            if constexpr (kDeferred) {
+                if (t.depth.keyMax < job.scratchTileFloor[ity * tilesX + itx]) continue;
+                uint64_t open = 0;
+                for (int g = 0; g < kGroups; ++g)
+                    if ((mask >> (g * kLanes)) & ((1ull << kLanes) - 1))
+                        open |= uint64_t(movemask(~(vdoublex::loadu(job.scratchDepth + tileBase + g * kLanes) >
+                                                    keyMax)))
+                                << (g * kLanes);
+                mask &= open;
+                if (!mask) continue;
+            }
+            const TileClass cls = classify(t, r);
+            if (cls == TileClass::Reject) continue;
+            if (cls == TileClass::Partial) {
+                uint64_t cover;
+                if (!coverageSimd(t, tx, ty, o, mask, cover)) cover = coverageScalar64(t, tx, ty);
+                mask &= cover;
+            }
+            if (!mask) continue;
+
+            // Depth test and write, one row group at a time (see depthKeyAt).
+            const vdoublex base(t.depth.at(tx + 0.5, ty + 0.5));
+            for (int g = 0; g < kGroups; ++g) {
+                const uint32_t bits = uint32_t(mask >> (g * kLanes)) & uint32_t((1ull << kLanes) - 1);
+                if (!bits) continue;
+                // max then min: the key is never NaN, so this is the clamp of depthKeyAt.
+                const vdoublex key = min(max(base + dDx * o.ddx[g] + dDy * o.ddy[g], keyMin), keyMax);
+                // Read, blend, write: the scratch is this thread's, and vmaskmov stores
+                // are slow on AMD cores (perf, Triangle.gltf: the raster kernel's top
+                // samples); the lanes that fail keep their bits.
+                double* depth = job.scratchDepth + tileBase + g * kLanes;
+                int32_t* instOut = reinterpret_cast<int32_t*>(job.scratchInst) + tileBase + g * kLanes;
+                int32_t* primOut = reinterpret_cast<int32_t*>(job.scratchPrim) + tileBase + g * kLanes;
+                const vdoublex old = vdoublex::loadu(depth);
+                const vmaskx nearer = key > old;
+                vmaskx pass = vmaskx::fromBits(bits) & nearer;
+                if constexpr (kDeferred) {
+                    // Ties (neither nearer nor farther: keys are never NaN), lane by lane: rare.
+                    uint32_t ties = bits & movemask(~nearer & ~(key < old));
+                    if (ties) {
+                        uint32_t won = 0;
+                        for (; ties != 0; ties &= ties - 1) {
+                            const int l = __builtin_ctz(ties);
+                            if (winsTie(t, uint32_t(instOut[l]), uint32_t(primOut[l]))) won |= 1u << l;
+                        }
+                        pass = pass | vmaskx::fromBits(won);
+                    }
+                }
+                storeu(depth, select(pass, key, old));
+                storeu(instOut, select(pass, inst, vintx::loadu(instOut)));
+                storeu(primOut, select(pass, prim, vintx::loadu(primOut)));
+            }
+        }
+    }
+}
+
+// The floor of every tile of the bin: its farthest stored key (the background's -inf until
+// all 64 pixels are drawn), the bound rasterTriangle<true> tests first.
+TESSERA_FORCEINLINE void computeTileFloors(const RasterBinJob& job, int tiles) {
+    for (int tile = 0; tile < tiles; ++tile) {
+        const double* depth = job.scratchDepth + tile * kTilePixels;
+        vdoublex m = vdoublex::loadu(depth);
+        for (int g = 1; g < kGroups; ++g) m = min(m, vdoublex::loadu(depth + g * kLanes));
+        alignas(64) double lanes[kLanes];
+        storeu(lanes, m);
+        double floor = lanes[0];
+        for (int l = 1; l < kLanes; ++l) floor = lanes[l] < floor ? lanes[l] : floor;
+        job.scratchTileFloor[tile] = floor;
+    }
 }
 
 // dst[0, n) = src[0, n), 32-bit words: streamed by whole vectors where dst is vector-aligned,
@@ -155,69 +282,27 @@ void rasterBin(const RasterBinJob& job) {
     }
     const GroupOffsets o = makeOffsets();
 
-    for (uint32_t n = 0; n < job.triangleCount; ++n) {
-        // The records were written by the front end long before (a dense frame's are tens of
-        // MB): fetch a few ahead, every cache line of each (112 bytes: two or three).
-        if (n + kPrefetchAhead < job.triangleCount) {
-            const char* ahead = reinterpret_cast<const char*>(job.triangles[n + kPrefetchAhead]);
+    // The records were written by the front end long before (a dense frame's are tens of
+    // MB): fetch a few ahead, every cache line of each (112 bytes: two or three).
+    const auto prefetch = [](const SetupTriangle* const* list, uint32_t count, uint32_t n) {
+        if (n + kPrefetchAhead < count) {
+            const char* ahead = reinterpret_cast<const char*>(list[n + kPrefetchAhead]);
             __builtin_prefetch(ahead);
             __builtin_prefetch(ahead + 64);
             __builtin_prefetch(ahead + sizeof(SetupTriangle) - 1);
         }
-        const SetupTriangle& t = *job.triangles[n];
-        // The part of the bin the triangle's box covers, tile by tile.
-        const RectPx area{t.bbox.x0 > bin.x0 ? t.bbox.x0 : bin.x0, t.bbox.y0 > bin.y0 ? t.bbox.y0 : bin.y0,
-                          t.bbox.x1 < bin.x1 ? t.bbox.x1 : bin.x1, t.bbox.y1 < bin.y1 ? t.bbox.y1 : bin.y1};
-        if (area.empty()) continue;
-        if ((area.x1 - area.x0) * (area.y1 - area.y0) <= kSmallAreaPixels) {
-            smallTriangle(job, t, area, tilesX);
-            continue;
-        }
-        const int itx0 = (area.x0 - bin.x0) / kTileSize, itx1 = (area.x1 - 1 - bin.x0) / kTileSize;
-        const int ity0 = (area.y0 - bin.y0) / kTileSize, ity1 = (area.y1 - 1 - bin.y0) / kTileSize;
-        const vdoublex dDx(t.depth.kx), dDy(t.depth.ky);
-        const vdoublex keyMin(t.depth.keyMin), keyMax(t.depth.keyMax);
-        const vintx inst(int32_t(t.instId)), prim(int32_t(t.primId));
-        for (int ity = ity0; ity <= ity1; ++ity) {
-            for (int itx = itx0; itx <= itx1; ++itx) {
-                const int tx = bin.x0 + itx * kTileSize, ty = bin.y0 + ity * kTileSize;
-                const RectPx r{area.x0 > tx ? area.x0 : tx, area.y0 > ty ? area.y0 : ty,
-                               area.x1 < tx + kTileSize ? area.x1 : tx + kTileSize,
-                               area.y1 < ty + kTileSize ? area.y1 : ty + kTileSize};
-                const TileClass cls = classify(t, r);
-                if (cls == TileClass::Reject) continue;
-                uint64_t mask = rectMask(r, tx, ty);
-                if (cls == TileClass::Partial) {
-                    uint64_t cover;
-                    if (!coverageSimd(t, tx, ty, o, mask, cover)) cover = coverageScalar64(t, tx, ty);
-                    mask &= cover;
-                }
-                if (!mask) continue;
-
-                // Depth test and write, one row group at a time (see depthKeyAt).
-                const int tileBase = (ity * tilesX + itx) * kTilePixels;
-                const vdoublex base(t.depth.at(tx + 0.5, ty + 0.5));
-                for (int g = 0; g < kGroups; ++g) {
-                    const uint32_t bits = uint32_t(mask >> (g * kLanes)) & uint32_t((1ull << kLanes) - 1);
-                    if (!bits) continue;
-                    // max then min: the key is never NaN, so this is the clamp of depthKeyAt.
-                    const vdoublex key = min(max(base + dDx * o.ddx[g] + dDy * o.ddy[g], keyMin), keyMax);
-                    // Read, blend, write: the scratch is this thread's, and vmaskmov stores
-                    // are slow on AMD cores (perf, Triangle.gltf: the raster kernel's top
-                    // samples); the lanes that fail keep their bits.
-                    double* depth = job.scratchDepth + tileBase + g * kLanes;
-                    int32_t* instOut = reinterpret_cast<int32_t*>(job.scratchInst) + tileBase + g * kLanes;
-                    int32_t* primOut = reinterpret_cast<int32_t*>(job.scratchPrim) + tileBase + g * kLanes;
-                    const vdoublex old = vdoublex::loadu(depth);
-                    const vmaskx pass = vmaskx::fromBits(bits) & (key > old);
-                    storeu(depth, select(pass, key, old));
-                    storeu(instOut, select(pass, inst, vintx::loadu(instOut)));
-                    storeu(primOut, select(pass, prim, vintx::loadu(primOut)));
-                }
-            }
+    };
+    for (uint32_t n = 0; n < job.triangleCount; ++n) {
+        prefetch(job.triangles, job.triangleCount, n);
+        rasterTriangle<false>(job, *job.triangles[n], tilesX, o);
+    }
+    if (job.deferredCount > 0) {
+        computeTileFloors(job, tilesX * tilesY);
+        for (uint32_t n = 0; n < job.deferredCount; ++n) {
+            prefetch(job.deferred, job.deferredCount, n);
+            rasterTriangle<true>(job, *job.deferred[n], tilesX, o);
         }
     }
-
     // Copy out, image row by image row: the bin's tile rows gathered into one contiguous row
     // segment (in L1), then streamed to the visibility buffer, which is not read again while
     // the bin is hot (shading reads the scratch, shade_isa.cpp): no read for ownership of

@@ -70,7 +70,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
 
     const auto t1 = std::chrono::steady_clock::now();
     runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_,
-                options_.clusterCulling ? &clusters_ : nullptr);
+                options_.clusterCulling ? &clusters_ : nullptr, options_.deferBackFaces);
     local.frontEndMs = msSince(t1);
 
     const auto t2 = std::chrono::steady_clock::now();
@@ -78,7 +78,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     if (targets) targets->resize(camera.width, camera.height, options_.normalLayer, options_.albedoLayer);
     parallelFor(size_t(0), grid_.binCount(), [&](size_t bin) {
         const RectPx rect = grid_.binRect(int(bin % size_t(grid_.binsX)), int(bin / size_t(grid_.binsX)));
-        if (grid_.lists[bin].empty()) {
+        if (grid_.binEmpty(bin)) {
             // Nothing drawn here: background written once, nothing read back (the kernels
             // would clear a scratch, copy it out and shade it into the same bytes).
             vb.clear(rect);

@@ -30,6 +30,8 @@ struct RenderOptions {
                                      // (false: the generic kernel, to measure the saving)
     bool clusterCulling = true;      // drop back-facing 64-triangle clusters whole (exact:
                                      // the same image; false to measure the saving)
+    bool deferBackFaces = true;      // raster double-sided back faces last, past a depth
+                                     // floor per tile (raster.h; exact likewise)
 };
 
 /// Wall-clock milliseconds per stage of the last frame, and counters.

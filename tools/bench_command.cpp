@@ -79,6 +79,7 @@ int benchCommand(int argc, char** argv) {
             {"cluster_culled", stats.frontEnd.clusterCulled},
             {"setup_triangles", stats.frontEnd.setupTriangles},
             {"bin_entries", stats.frontEnd.binEntries},
+            {"deferred_entries", stats.frontEnd.deferredEntries},
             {"peak_rss_mb", peakRssMb()},
             {"isa", isaName(renderer.isa())},
             {"cpu", cpuModelName()},

@@ -20,7 +20,8 @@ const char* kUsage =
     "  compare  A.exr B.exr [--diff OUT.png] [--json]\n"
     "  info     SCENE\n"
     "  bench    SCENE... [--frames N] [--threads N] [--json OUT] [camera flags]\n"
-    "           [--no-cluster-culling] [--generic-shading] (render too: to measure what each saves)\n"
+    "           [--no-cluster-culling] [--no-deferred-back-faces] [--generic-shading]\n"
+    "           (render too: to measure what each saves)\n"
     "SCENE is a .gltf/.glb file or builtin:NAME (demo, cube, sphere:N, heightfield:N, fan:N, grid:N).\n"
     "camera flags: --eye x,y,z --target x,y,z --up x,y,z --yfov DEG --znear N --zfar F\n"
     "              --camera N --ortho --ymag M\n";

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 //
-// binner_test.cpp — stage 4 against a plain reference: every bin's merged list holds exactly
-// the triangles whose box overlaps the bin, in submission order, whatever the chunking; and
-// chunk lists reused across frames (cleared through their touched bins only) and across a
+// binner_test.cpp — stage 4 against a plain reference: every bin's merged lists hold exactly
+// the triangles whose box overlaps the bin, in submission order, whatever the chunking, the
+// back faces of a facing table in the deferred list and the rest in the other; and chunk
+// lists reused across frames (cleared through their touched bins only) and across a
 // change of grid keep nothing of the frame before.
 #include <random>
 #include <vector>
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "core/binner.h"
+#include "core/facing.h"
 
 namespace tessera {
 namespace {
@@ -28,15 +30,19 @@ std::vector<SetupTriangle> randomBoxes(std::mt19937& rng, size_t n, int width, i
     return tris;
 }
 
-// The triangles of each bin by a scan of every (bin, triangle) pair, in submission order.
-std::vector<std::vector<const SetupTriangle*>> reference(const BinGrid& grid, const std::vector<SetupTriangle>& tris) {
+// The triangles of each bin by a scan of every (bin, triangle) pair, in submission order:
+// those whose facing (by primId) is `deferred` ? Back : anything else.
+std::vector<std::vector<const SetupTriangle*>> reference(const BinGrid& grid, const std::vector<SetupTriangle>& tris,
+                                                         const std::vector<uint8_t>& facing, bool deferred) {
     std::vector<std::vector<const SetupTriangle*>> want(grid.binCount());
     for (int by = 0; by < grid.binsY; ++by)
         for (int bx = 0; bx < grid.binsX; ++bx) {
             const RectPx r = grid.binRect(bx, by);
-            for (const SetupTriangle& t : tris)
-                if (t.bbox.x0 < r.x1 && r.x0 < t.bbox.x1 && t.bbox.y0 < r.y1 && r.y0 < t.bbox.y1)
+            for (const SetupTriangle& t : tris) {
+                const bool back = !facing.empty() && facing[t.primId] == uint8_t(Facing::Back);
+                if (back == deferred && t.bbox.x0 < r.x1 && r.x0 < t.bbox.x1 && t.bbox.y0 < r.y1 && r.y0 < t.bbox.y1)
                     want[size_t(by) * size_t(grid.binsX) + size_t(bx)].push_back(&t);
+            }
         }
     return want;
 }
@@ -55,23 +61,37 @@ TEST(Binner, MergedListsAreThePlainScanInSubmissionOrderAcrossFrames) {
                             {1030, 620, 32, 4000, 333}, {300, 200, 64, 900, 1000}};
     for (const Frame& f : frames) {
         const std::vector<SetupTriangle> tris = randomBoxes(rng, f.triangles, f.width, f.height);
+        // Every other frame with a facing table (all three values), so reused chunk lists
+        // also go from deferred entries to none and back.
+        std::vector<uint8_t> facing;
+        if ((&f - frames) % 2 == 1) {
+            std::uniform_int_distribution<int> side(0, 2);
+            for (size_t i = 0; i < f.triangles; ++i) facing.push_back(uint8_t(side(rng)));
+        }
         grid.reset(f.width, f.height, f.binSize);
         chunks.resize((f.triangles + f.chunkSize - 1) / f.chunkSize);
         for (size_t c = 0; c < chunks.size(); ++c) {
             chunks[c].clear();
             const size_t first = c * f.chunkSize;
             binTriangles(grid, tris.data(), uint32_t(first), uint32_t(std::min(f.chunkSize, f.triangles - first)),
-                         chunks[c]);
+                         chunks[c], facing.empty() ? nullptr : facing.data());
         }
         mergeBinLists(grid, chunks);
-        const auto want = reference(grid, tris);
+        const auto want = reference(grid, tris, facing, false), wantDeferred = reference(grid, tris, facing, true);
         ASSERT_EQ(grid.lists.size(), want.size());
-        size_t entries = 0;
+        ASSERT_EQ(grid.deferred.size(), want.size());
+        size_t entries = 0, deferredEntries = 0;
         for (size_t b = 0; b < want.size(); ++b) {
             EXPECT_EQ(grid.lists[b], want[b]) << f.width << "x" << f.height << " bin " << b;
+            EXPECT_EQ(grid.deferred[b], wantDeferred[b]) << f.width << "x" << f.height << " bin " << b;
+            EXPECT_EQ(grid.binEmpty(b), want[b].empty() && wantDeferred[b].empty());
             entries += want[b].size();
+            deferredEntries += wantDeferred[b].size();
         }
-        EXPECT_GT(entries, f.triangles);  // the boxes span bins: both cases are compared
+        EXPECT_GT(entries, f.triangles / 2);  // the boxes span bins: both cases are compared
+        if (!facing.empty()) {
+            EXPECT_GT(deferredEntries, f.triangles / 4);
+        }
     }
 }
 

@@ -2,19 +2,26 @@
 //
 // raster_test.cpp — stage 3 + 5 against outside answers: the contract's fill-rule vectors
 // (shared/spec/vectors/fill_rule.json, computed outside the project), analytic coverage of
-// single triangles, shared edges and fans covering every pixel exactly once, and the
-// coarse tile classification agreeing with per-pixel coverage.
+// single triangles, shared edges and fans covering every pixel exactly once, the coarse
+// tile classification agreeing with per-pixel coverage, and deferred triangles leaving the
+// image of an in-order pass.
 #include <cstring>
 #include <fstream>
 #include <random>
 #include <set>
 
 #include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include "core/facing.h"
 #include "core/raster.h"
+#include "core/renderer.h"
 #include "core/triangle_setup.h"
 #include "simd/cpu_features.h"
+#include "scene/extreme_scenes.h"
+#include "scene/gltf_loader.h"
+#include "scene/procedural.h"
 #include "support/raster_support.h"
 
 namespace tessera {
@@ -252,6 +259,181 @@ TEST(Raster, SmallAndLargeTrianglesMatchAPerPixelModelOnEveryIsa) {
                 << isaName(isa) << " bin " << bin;
         }
     }
+}
+
+// Triangles deferred to after a bin's others (binner.h, raster.h) must leave every pixel to
+// the triangle an in-order pass gives it: the per-pixel model of the test above, on every
+// ISA and bin size, with a random half of the triangles deferred. Ids rise in submission
+// order, as the front end guarantees where it defers; most depth planes are flat at one of
+// three keys, so that many fragments tie and the deferred ones must lose to earlier
+// triangles and win against later ones. Triangles stacked in depth order, some far behind
+// the rest, make the deferred pass leave most of its pixels out before coverage.
+TEST(Raster, DeferredTrianglesGiveTheInOrderImageOnEveryIsa) {
+    std::mt19937 rng(2024);
+    const int w = 90, h = 70;
+    std::uniform_int_distribution<int32_t> cx(-300, w * 256 + 300), cy(-300, h * 256 + 300), small(-500, 500);
+    std::uniform_int_distribution<int> tie(0, 2), side(0, 2);
+    std::uniform_real_distribution<double> k(0.2, 0.8), slope(-2e-3, 2e-3);
+    std::vector<SetupTriangle> tris;
+    std::vector<uint8_t> facing;
+    for (uint32_t i = 0; i < 5000; ++i) {
+        SubpixelXY v[3];
+        const bool tiny = i % 3 != 0;
+        v[0] = {cx(rng), cy(rng)};
+        for (int j = 1; j < 3; ++j)
+            v[j] = tiny ? SubpixelXY{v[0].x + small(rng), v[0].y + small(rng)} : SubpixelXY{cx(rng), cy(rng)};
+        DepthPlane keys = test::flatDepth(0.3 + 0.2 * tie(rng));
+        if (i % 4 == 0) {  // a sloped plane, clamped for some pixels
+            keys = test::flatDepth(k(rng));
+            keys.kx = slope(rng);
+            keys.ky = slope(rng);
+            keys.keyMin = 0.25;
+            keys.keyMax = 0.75;
+        } else if (i % 4 == 1) {  // behind everything: hidden where anything nearer is drawn
+            keys = test::flatDepth(0.1);
+        }
+        SetupTriangle st;
+        if (!setupSnappedTriangle(v, keys, w, h, i / 700, i, st)) continue;
+        tris.push_back(st);
+        facing.resize(i + 1, uint8_t(Facing::Front));
+        facing[i] = uint8_t(side(rng) == 0 ? Facing::Front : side(rng) == 0 ? Facing::Degenerate : Facing::Back);
+    }
+    // The model: an in-order pass, strictly nearer replaces.
+    VisibilityBuffer want;
+    want.resize(w, h);
+    want.clear();
+    size_t ties = 0;
+    for (const SetupTriangle& t : tris)
+        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
+            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
+                const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
+                if (t.edge[0].at(px, py) < 0 || t.edge[1].at(px, py) < 0 || t.edge[2].at(px, py) < 0) continue;
+                const double key = depthKeyAt(t, x - x % kTileSize, y - y % kTileSize, x, y);
+                const size_t i = want.index(x, y);
+                ties += key == want.depthKey[i];
+                if (key > want.depthKey[i]) {
+                    want.depthKey[i] = key;
+                    want.instId[i] = t.instId;
+                    want.primId[i] = t.primId;
+                }
+            }
+    ASSERT_GT(ties, size_t(2000));
+    size_t deferred = 0;
+    for (const SetupTriangle& t : tris) deferred += facing[t.primId] == uint8_t(Facing::Back);
+    ASSERT_GT(deferred, tris.size() / 4);
+    for (const Isa isa : compiledIsas()) {
+        if (!isSupported(isa)) continue;
+        for (const int bin : {8, 64, 128}) {
+            const VisibilityBuffer got = test::rasterizeAll(tris, w, h, bin, isa, facing.data());
+            EXPECT_EQ(got.instId, want.instId) << isaName(isa) << " bin " << bin;
+            EXPECT_EQ(got.primId, want.primId) << isaName(isa) << " bin " << bin;
+            EXPECT_EQ(std::memcmp(got.depthKey.data(), want.depthKey.data(), want.depthKey.size() * sizeof(double)), 0)
+                << isaName(isa) << " bin " << bin;
+        }
+    }
+}
+
+CameraSetup cameraAt(glm::dvec3 eye, glm::dvec3 target, int w, int h, double znear) {
+    CameraSetup c;
+    c.eye = eye;
+    c.target = target;
+    c.up = std::fabs(glm::normalize(target - eye).y) > 0.99 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+    c.yfov = 0.8;
+    c.znear = znear;
+    c.width = w;
+    c.height = h;
+    return c;
+}
+
+struct DeferralRun {
+    VisibilityBuffer vb;
+    FrameStats stats;
+};
+
+DeferralRun rasterizeWith(const scene::Scene& s, const CameraSetup& camera, bool defer, int threads = 0) {
+    RenderOptions o;
+    o.deferBackFaces = defer;
+    o.threads = threads;
+    DeferralRun r;
+    Renderer(s, o).rasterize(camera, r.vb, &r.stats);
+    return r;
+}
+
+void expectSameBuffers(const VisibilityBuffer& a, const VisibilityBuffer& b, const std::string& what) {
+    EXPECT_EQ(a.instId, b.instId) << what;
+    EXPECT_EQ(a.primId, b.primId) << what;
+    ASSERT_EQ(a.depthKey.size(), b.depthKey.size()) << what;
+    EXPECT_EQ(std::memcmp(a.depthKey.data(), b.depthKey.data(), a.depthKey.size() * sizeof(double)), 0) << what;
+}
+
+// Through the whole renderer: double-sided scenes give the same visibility buffer with the
+// back faces deferred and without, from cameras outside their closed meshes (the back faces
+// hidden), inside them (every visible pixel a back face) and at mid distance, on 1 and 2
+// threads; and deferral does defer entries there.
+TEST(RasterDeferral, RendererGivesTheSameVisibilityBufferWithAndWithout) {
+    std::vector<scene::Scene> scenes;
+    scenes.push_back(scene::extreme::makeConvexSolidsScene(true));
+    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) +
+                                     "/scenes/MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb"));
+    for (const scene::Scene& s : scenes) {
+        const scene::Bounds b = scene::sceneBounds(s);
+        const glm::dvec3 lo(b.min), hi(b.max), centre = (lo + hi) * 0.5;
+        const double radius = std::max(glm::length(hi - lo) * 0.5, 1e-6);
+        size_t deferred = 0;
+        int i = 0;
+        for (const double d : {0.05, 0.4, 1.3, 3.0}) {
+            const glm::dvec3 dir = glm::normalize(glm::dvec3(0.4 - 0.3 * i, 0.3, 1.0));
+            const CameraSetup camera = cameraAt(centre + dir * d * radius, centre, 517 - 100 * i, 301, 1e-3 * radius);
+            const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, false);
+            const std::string what = s.sourcePath + " at " + std::to_string(d) + " radii";
+            expectSameBuffers(with.vb, without.vb, what);
+            expectSameBuffers(rasterizeWith(s, camera, true, 1).vb, without.vb, what + ", 1 thread");
+            EXPECT_EQ(without.stats.frontEnd.deferredEntries, 0u);
+            EXPECT_EQ(with.stats.frontEnd.binEntries, without.stats.frontEnd.binEntries) << what;
+            deferred += with.stats.frontEnd.deferredEntries;
+            ++i;
+        }
+        EXPECT_GT(deferred, 0u) << s.sourcePath;
+    }
+}
+
+// Two draws of one double-sided grid at exactly the same place, the second mirrored in z
+// (which leaves z = 0 where it is but turns its winding): every pixel is a depth tie of a
+// front and a back face. The contract gives it to the first draw from either side, so
+// seen from behind, where the first draw's faces are the deferred back faces, they must
+// still win every tie against the second draw's front faces drawn before them.
+TEST(RasterDeferral, DeferredBackFacesWinTiesAgainstLaterTriangles) {
+    scene::Scene s;
+    scene::Material m;
+    m.doubleSided = true;
+    s.materials.push_back(m);
+    scene::Primitive grid = scene::makeGrid(7, 5, 0.3f, 3);
+    grid.material = 0;
+    const uint32_t first = scene::addMesh(s, grid, glm::translate(glm::dmat4(1.0), glm::dvec3(-0.5, -0.5, 0.0)));
+    scene::addMesh(s, grid, glm::scale(glm::translate(glm::dmat4(1.0), glm::dvec3(-0.5, -0.5, 0.0)),
+                                       glm::dvec3(1.0, 1.0, -1.0)));
+    ASSERT_TRUE(s.draws[1].mirrored);
+    for (const double z : {2.0, -2.0}) {
+        const CameraSetup camera = cameraAt({0.1, 0.05, z}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
+        const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, false);
+        expectSameBuffers(with.vb, without.vb, "z = " + std::to_string(z));
+        size_t covered = 0;
+        for (const uint32_t id : with.vb.instId) {
+            if (id == kNoId) continue;
+            ++covered;
+            ASSERT_EQ(id, first) << "z = " << z;
+        }
+        EXPECT_GT(covered, size_t(160 * 120 / 4));
+        // From either side, one of the two draws' triangles is all back faces.
+        EXPECT_GE(with.stats.frontEnd.deferredEntries, with.stats.frontEnd.binEntries / 2 - 1);
+    }
+    // Draws out of instId order: submission order is no longer (instId, primId) order, so
+    // nothing is deferred (and the draw submitted first keeps the ties).
+    std::swap(s.draws[0], s.draws[1]);
+    const CameraSetup camera = cameraAt({0.1, 0.05, -2.0}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
+    const DeferralRun swapped = rasterizeWith(s, camera, true);
+    EXPECT_EQ(swapped.stats.frontEnd.deferredEntries, 0u);
+    expectSameBuffers(swapped.vb, rasterizeWith(s, camera, false).vb, "draws out of instId order");
 }
 
 }  // namespace

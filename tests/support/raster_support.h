@@ -53,13 +53,15 @@ inline std::vector<int> coverageCount(const std::vector<SetupTriangle>& tris, in
     return count;
 }
 
-/// Bins and rasterizes `tris` (in order) into a fresh visibility buffer.
+/// Bins and rasterizes `tris` (in order) into a fresh visibility buffer; with `facing` (a
+/// Facing per primId), its back faces through the bins' deferred lists.
 inline VisibilityBuffer rasterizeAll(const std::vector<SetupTriangle>& tris, int width, int height,
-                                     int binSize = kDefaultBinSize, Isa isa = Isa::Scalar) {
+                                     int binSize = kDefaultBinSize, Isa isa = Isa::Scalar,
+                                     const uint8_t* facing = nullptr) {
     BinGrid grid;
     grid.reset(width, height, binSize);
     std::vector<ThreadBinLists> lists(1);
-    binTriangles(grid, tris.data(), 0, uint32_t(tris.size()), lists[0]);
+    binTriangles(grid, tris.data(), 0, uint32_t(tris.size()), lists[0], facing);
     mergeBinLists(grid, lists);
     VisibilityBuffer vb;
     vb.resize(width, height);
