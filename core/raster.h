@@ -44,10 +44,11 @@ struct RasterScratch {
 /// deep one of a triangle later in (instId, primId) order, the contract's submission
 /// order, so the winner of every pixel is the one the single in-order pass would keep,
 /// whatever was deferred. What deferral buys: a deferred triangle cannot take a pixel whose
-/// stored key is above its own nearest key, so it leaves those pixels out before the
-/// coverage test (a compare per row group), and most of a hidden one's tiles with them.
-/// On a closed double-sided mesh that is most back faces: drawn after the front faces that
-/// hide them, where in submission order the two interleave. Called per worker
+/// stored key is above its own nearest key, so it skips a tile whose farthest stored key
+/// (its floor, computed once before the deferred list) is above that, and in the other
+/// tiles leaves those pixels out before the coverage test (a compare per row group). On a
+/// closed double-sided mesh that is most back faces: drawn after the front faces that hide
+/// them, where in submission order the two interleave. Called per worker
 /// thread on its own bin, with that thread's scratch.
 void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, VisibilityBuffer& vb,
                RasterScratch& scratch);
