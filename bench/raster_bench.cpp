@@ -3,7 +3,11 @@
 // raster_bench.cpp — stage 5 micro-benchmarks. `Raster/<isa>/<class>`, for every ISA this
 // CPU runs: rasterBin over one 64x64 bin holding a fixed random set of triangles of one
 // size class (tiny ~1 px, small ~10 px, medium ~100 px, large ~1000 px, sliver, full-bin).
-// Counters: bin pixels, covered fragments and triangles per second. Benches never assert.
+// `Raster/<isa>/hidden-<class>/{in-order,deferred}`: the same set behind one triangle that
+// covers the bin nearer than all of it, drawn after it in order or from the deferred list
+// (what double-sided back faces get, raster.h), side by side: what the deferred pass's
+// skips save. Counters: bin pixels, covered fragments and triangles per second. Benches
+// never assert.
 #include <string>
 #include <vector>
 
@@ -54,6 +58,32 @@ void fillBinInput(BinInput& in, const tb::TriangleClass& cls, int binSize) {
     }
 }
 
+// The class's set behind one bin-covering triangle at key 2 (the set's keys are 1/w <= 1),
+// which is drawn first; the set follows it in the bin's list or in its deferred list.
+void fillHiddenInput(BinInput& in, const tb::TriangleClass& cls, int binSize, bool deferred) {
+    in.tris = tb::setupAll(tb::makeClipTriangles(cls, trianglesFor(cls), binSize, binSize,
+                                                 {0, 0, binSize, binSize}, binSize),
+                           binSize, binSize);
+    const int32_t far = 3 * binSize * tessera::kSubpixelScale;  // the hypotenuse beyond the bin
+    const tessera::SubpixelXY cover[3] = {{-1000, -1000}, {far, -1000}, {-1000, far}};
+    tessera::DepthPlane near;
+    near.k0 = near.keyMin = near.keyMax = 2.0;
+    tessera::SetupTriangle occluder;
+    if (!tessera::setupSnappedTriangle(cover, near, binSize, binSize, 0, uint32_t(in.tris.size()), occluder)) return;
+    in.tris.push_back(occluder);  // before the grid points into the array
+    in.grid.reset(binSize, binSize, binSize);
+    in.grid.lists[0].push_back(&in.tris.back());
+    for (size_t i = 0; i + 1 < in.tris.size(); ++i) {
+        const tessera::SetupTriangle& t = in.tris[i];
+        (deferred ? in.grid.deferred[0] : in.grid.lists[0]).push_back(&t);
+        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
+            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
+                const int64_t px = tessera::pixelCentreFx(x), py = tessera::pixelCentreFx(y);
+                if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) >= 0) in.fragments += 1;
+            }
+    }
+}
+
 void benchRaster(benchmark::State& state, const tessera::KernelTable& kernels, const BinInput& in) {
     tessera::VisibilityBuffer vb;
     vb.resize(in.grid.width, in.grid.height);
@@ -83,6 +113,16 @@ int main(int argc, char** argv) {
     for (const tb::TriangleClass* cls : {&tb::kTiny, &tb::kSmall, &tb::kMedium, &tb::kLarge, &tb::kSliver, &tb::kFullBin})
         inputs.emplace_back(cls, BinInput{});
     for (auto& [cls, in] : inputs) fillBinInput(in, *cls, binSize);
+    struct Hidden {
+        const tb::TriangleClass* cls;
+        bool deferred;
+        BinInput in;
+    };
+    std::vector<Hidden> hidden;
+    hidden.reserve(6);  // (the grids point into the inputs: no reallocation after the fill)
+    for (const tb::TriangleClass* cls : {&tb::kTiny, &tb::kSmall, &tb::kMedium})
+        for (const bool deferred : {false, true}) hidden.push_back({cls, deferred, BinInput{}});
+    for (Hidden& h : hidden) fillHiddenInput(h.in, *h.cls, binSize, h.deferred);
 
     // Registered at run time: the ISA list is a fact of this CPU and build.
     for (tessera::Isa isa : tb::runnableIsas()) {
@@ -92,6 +132,14 @@ int main(int argc, char** argv) {
             auto* b = benchmark::RegisterBenchmark(
                 (std::string("Raster/") + tessera::isaName(isa) + "/" + cls->name).c_str(),
                 [&kernels, input](benchmark::State& s) { benchRaster(s, kernels, *input); });
+            tb::applyTiming(b->Unit(benchmark::kMicrosecond), options);
+        }
+        for (const Hidden& h : hidden) {
+            const BinInput* input = &h.in;
+            auto* b = benchmark::RegisterBenchmark((std::string("Raster/") + tessera::isaName(isa) + "/hidden-" +
+                                                    h.cls->name + (h.deferred ? "/deferred" : "/in-order"))
+                                                       .c_str(),
+                                                   [&kernels, input](benchmark::State& s) { benchRaster(s, kernels, *input); });
             tb::applyTiming(b->Unit(benchmark::kMicrosecond), options);
         }
     }
