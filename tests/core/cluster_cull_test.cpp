@@ -22,21 +22,10 @@
 #include "scene/extreme_scenes.h"
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
+#include "support/camera_support.h"
 
 namespace tessera {
 namespace {
-
-CameraSetup lookingAt(glm::dvec3 eye, glm::dvec3 target, int w, int h, double znear = 0.01) {
-    CameraSetup c;
-    c.eye = eye;
-    c.target = target;
-    c.up = std::fabs(glm::normalize(target - eye).y) > 0.99 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-    c.yfov = 0.8;
-    c.znear = znear;
-    c.width = w;
-    c.height = h;
-    return c;
-}
 
 // Cameras around the scene's bounds: directions on a spiral, distances from inside the
 // bounds (the near plane crosses the mesh) to 1e5 radii (triangles far below a subpixel).
@@ -55,7 +44,7 @@ std::vector<CameraSetup> orbit(const scene::Scene& s, int count) {
         const int* wh = sizes[i % 3];
         // Look a little off centre, so that the mesh also crosses the screen's edges.
         const glm::dvec3 target = centre + glm::dvec3(0.3, -0.2, 0.1) * radius * double(i % 2);
-        out.push_back(lookingAt(centre + dir * d, target, wh[0], wh[1], std::min(0.01, d * 0.01)));
+        out.push_back(test::lookingAt(centre + dir * d, target, wh[0], wh[1], std::min(0.01, d * 0.01)));
     }
     return out;
 }
@@ -148,14 +137,14 @@ TEST(ClusterCull, EveryTriangleOfADroppedClusterIsDroppedByTheFacingRule) {
 // facing) is never dropped.
 TEST(ClusterCull, DropsTheFarSideOfADenseSphereButNothingSnappingCouldTurn) {
     const scene::Scene s = scene::makeBuiltinScene("sphere:200000");
-    const CameraSetup close = lookingAt({0.0, 0.4, 3.0}, {0.0, 0.0, 0.0}, 1920, 1080);
+    const CameraSetup close = test::lookingAt({0.0, 0.4, 3.0}, {0.0, 0.0, 0.0}, 1920, 1080);
     const CullCount near = checkCulledClustersAreDropped(s, close);
     // About two thirds of the sphere faces away from 3 radii; the cone test gives up only
     // near the silhouette, where a cluster's normals straddle it.
     EXPECT_GT(double(near.allDropped), 0.5 * double(near.clusters));
     EXPECT_LE(near.culled, near.allDropped);
     EXPECT_GT(double(near.culled), 0.9 * double(near.allDropped));
-    const CameraSetup far = lookingAt({0.0, 0.4e5, 3e5}, {0.0, 0.0, 0.0}, 1920, 1080, 1.0);
+    const CameraSetup far = test::lookingAt({0.0, 0.4e5, 3e5}, {0.0, 0.0, 0.0}, 1920, 1080, 1.0);
     EXPECT_EQ(checkCulledClustersAreDropped(s, far).culled, 0u);
 }
 
@@ -172,7 +161,7 @@ TEST(ClusterCull, RefusesWhatItCannotBound) {
     EXPECT_TRUE(clusterBoundsOf(p)[0].cullable);
 
     const scene::Scene s = scene::makeBuiltinScene("sphere:2000");
-    CameraSetup camera = lookingAt({0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, 640, 480);
+    CameraSetup camera = test::lookingAt({0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, 640, 480);
     const CameraMatrices m = cameraMatrices(camera);
     EXPECT_TRUE(clusterCullFrame(camera, m, s.draws[0], false).enabled);
     EXPECT_FALSE(clusterCullFrame(camera, m, s.draws[0], true).enabled);

@@ -22,6 +22,7 @@
 #include "scene/extreme_scenes.h"
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
+#include "support/camera_support.h"
 #include "support/raster_support.h"
 
 namespace tessera {
@@ -200,6 +201,30 @@ TEST(Raster, BinSizeDoesNotChangeTheImage) {
     }
 }
 
+// The per-pixel model of the rules: exact edge test at the centre, the key of depthKeyAt (the
+// tile's double base, then the steps, then the clamp), strictly nearer replaces, in list
+// order. `ties`, where given, counts the covered centres whose key equals the stored one.
+VisibilityBuffer inOrderModel(const std::vector<SetupTriangle>& tris, int w, int h, size_t* ties = nullptr) {
+    VisibilityBuffer want;
+    want.resize(w, h);
+    want.clear();
+    for (const SetupTriangle& t : tris)
+        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
+            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
+                const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
+                if (t.edge[0].at(px, py) < 0 || t.edge[1].at(px, py) < 0 || t.edge[2].at(px, py) < 0) continue;
+                const double key = depthKeyAt(t, x - x % kTileSize, y - y % kTileSize, x, y);
+                const size_t i = want.index(x, y);
+                if (ties) *ties += key == want.depthKey[i];
+                if (key > want.depthKey[i]) {
+                    want.depthKey[i] = key;
+                    want.instId[i] = t.instId;
+                    want.primId[i] = t.primId;
+                }
+            }
+    return want;
+}
+
 // Dense meshes are mostly triangles of a pixel or two, which raster takes pixel by pixel,
 // next to the 8x8 tile path for the rest. Both must give, on every ISA and bin size, what
 // a per-pixel model of the rules gives: exact edge test at the centre, the key of
@@ -230,22 +255,7 @@ TEST(Raster, SmallAndLargeTrianglesMatchAPerPixelModelOnEveryIsa) {
     }
     ASSERT_GT(smallCount, 1000);
     // The model.
-    VisibilityBuffer want;
-    want.resize(w, h);
-    want.clear();
-    for (const SetupTriangle& t : tris)
-        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
-            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
-                const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
-                if (t.edge[0].at(px, py) < 0 || t.edge[1].at(px, py) < 0 || t.edge[2].at(px, py) < 0) continue;
-                const double key = depthKeyAt(t, x - x % kTileSize, y - y % kTileSize, x, y);
-                const size_t i = want.index(x, y);
-                if (key > want.depthKey[i]) {
-                    want.depthKey[i] = key;
-                    want.instId[i] = t.instId;
-                    want.primId[i] = t.primId;
-                }
-            }
+    const VisibilityBuffer want = inOrderModel(tris, w, h);
     size_t covered = 0;
     for (uint32_t id : want.instId) covered += id != kNoId;
     ASSERT_GT(covered, size_t(w * h / 2));
@@ -299,24 +309,8 @@ TEST(Raster, DeferredTrianglesGiveTheInOrderImageOnEveryIsa) {
         facing[i] = uint8_t(side(rng) == 0 ? Facing::Front : side(rng) == 0 ? Facing::Degenerate : Facing::Back);
     }
     // The model: an in-order pass, strictly nearer replaces.
-    VisibilityBuffer want;
-    want.resize(w, h);
-    want.clear();
     size_t ties = 0;
-    for (const SetupTriangle& t : tris)
-        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
-            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
-                const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
-                if (t.edge[0].at(px, py) < 0 || t.edge[1].at(px, py) < 0 || t.edge[2].at(px, py) < 0) continue;
-                const double key = depthKeyAt(t, x - x % kTileSize, y - y % kTileSize, x, y);
-                const size_t i = want.index(x, y);
-                ties += key == want.depthKey[i];
-                if (key > want.depthKey[i]) {
-                    want.depthKey[i] = key;
-                    want.instId[i] = t.instId;
-                    want.primId[i] = t.primId;
-                }
-            }
+    const VisibilityBuffer want = inOrderModel(tris, w, h, &ties);
     ASSERT_GT(ties, size_t(2000));
     size_t deferred = 0;
     for (const SetupTriangle& t : tris) deferred += facing[t.primId] == uint8_t(Facing::Back);
@@ -331,18 +325,6 @@ TEST(Raster, DeferredTrianglesGiveTheInOrderImageOnEveryIsa) {
                 << isaName(isa) << " bin " << bin;
         }
     }
-}
-
-CameraSetup cameraAt(glm::dvec3 eye, glm::dvec3 target, int w, int h, double znear) {
-    CameraSetup c;
-    c.eye = eye;
-    c.target = target;
-    c.up = std::fabs(glm::normalize(target - eye).y) > 0.99 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
-    c.yfov = 0.8;
-    c.znear = znear;
-    c.width = w;
-    c.height = h;
-    return c;
 }
 
 struct DeferralRun {
@@ -383,7 +365,7 @@ TEST(RasterDeferral, RendererGivesTheSameVisibilityBufferWithAndWithout) {
         int i = 0;
         for (const double d : {0.05, 0.4, 1.3, 3.0}) {
             const glm::dvec3 dir = glm::normalize(glm::dvec3(0.4 - 0.3 * i, 0.3, 1.0));
-            const CameraSetup camera = cameraAt(centre + dir * d * radius, centre, 517 - 100 * i, 301, 1e-3 * radius);
+            const CameraSetup camera = test::lookingAt(centre + dir * d * radius, centre, 517 - 100 * i, 301, 1e-3 * radius);
             const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, false);
             const std::string what = s.sourcePath + " at " + std::to_string(d) + " radii";
             expectSameBuffers(with.vb, without.vb, what);
@@ -414,7 +396,7 @@ TEST(RasterDeferral, DeferredBackFacesWinTiesAgainstLaterTriangles) {
                                        glm::dvec3(1.0, 1.0, -1.0)));
     ASSERT_TRUE(s.draws[1].mirrored);
     for (const double z : {2.0, -2.0}) {
-        const CameraSetup camera = cameraAt({0.1, 0.05, z}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
+        const CameraSetup camera = test::lookingAt({0.1, 0.05, z}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
         const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, false);
         expectSameBuffers(with.vb, without.vb, "z = " + std::to_string(z));
         size_t covered = 0;
@@ -430,7 +412,7 @@ TEST(RasterDeferral, DeferredBackFacesWinTiesAgainstLaterTriangles) {
     // Draws out of instId order: submission order is no longer (instId, primId) order, so
     // nothing is deferred (and the draw submitted first keeps the ties).
     std::swap(s.draws[0], s.draws[1]);
-    const CameraSetup camera = cameraAt({0.1, 0.05, -2.0}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
+    const CameraSetup camera = test::lookingAt({0.1, 0.05, -2.0}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
     const DeferralRun swapped = rasterizeWith(s, camera, true);
     EXPECT_EQ(swapped.stats.frontEnd.deferredEntries, 0u);
     expectSameBuffers(swapped.vb, rasterizeWith(s, camera, false).vb, "draws out of instId order");
