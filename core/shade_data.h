@@ -19,6 +19,7 @@ struct ShadeDraw {
     uint32_t triangleBase;  // first triangle in `facing`
     uint32_t material;      // index into ShadeFrame::materials
     uint32_t flags;         // ShadeDrawFlags
+    uint32_t triangleCount; // its triangles (primIds 0 .. triangleCount - 1)
     // The inverse transpose of world's 3x3, column-major, times a power of two that puts
     // its largest entry in [0.5, 1) (the same directions, exactly); zeros where it is not
     // finite. Float is enough then: object normals are scaled alike (ShadeFrame::normal).

@@ -112,6 +112,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         sd.vertexBase = g.vertexBase[d];
         sd.indexBase = uint32_t(indices);
         sd.triangleBase = uint32_t(triangles);
+        sd.triangleCount = uint32_t(prim.triangleCount());
         sd.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial;
         sd.flags = (draw.mirrored ? kDrawMirrored : 0u) | (prim.normals.empty() ? 0u : kDrawHasNormals) |
                    (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? kDrawScalarPath : 0u) |

@@ -19,6 +19,12 @@
 #include "simd/simd.h"
 #include "simd/stream.h"
 
+
+
+
+
+
+
 namespace tessera::TESSERA_ISA_NS {
 namespace {
 
@@ -437,19 +443,26 @@ TESSERA_FORCEINLINE size_t tileRunIndex(size_t rowBase, int x) {
     return rowBase + size_t(ux / kTileSize) * kTilePixels + ux % kTileSize;
 }
 
+// The covered lanes of kCount pixels' instance ids, from one vector compare where kCount is
+// a whole group: the lane-by-lane scan for the first of them was 7% of the shading
+// instructions on the Triangle scene, whose groups are mostly background (callgrind).
+template <int kCount>
+TESSERA_FORCEINLINE uint32_t coveredLanes(const uint32_t* inst) {
+    if constexpr (kCount == kLanes) {
+        return movemask(vintx::loadu(reinterpret_cast<const int32_t*>(inst)) != vintx(-1));
+    } else {
+        uint32_t bits = 0;
+        for (int l = 0; l < kCount; ++l) bits |= inst[l] != kNoId ? 1u << l : 0u;
+        return bits;
+    }
+}
+
 // Prefetches the index triples of the kCount pixels at inst/prim (VB or scratch entries),
-// once per run of equal primitives. The covered lanes come from one vector compare: the
-// lane-by-lane scan for the first of them was 7% of the shading instructions on the
-// Triangle scene, whose groups are mostly background (callgrind).
+// once per run of equal primitives, through the first covered lane's draw (a lane of
+// another draw costs a useless fetch, nothing more).
 template <int kCount>
 TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
-    uint32_t bits;
-    if constexpr (kCount == kLanes) {
-        bits = movemask(vintx::loadu(reinterpret_cast<const int32_t*>(inst)) != vintx(-1));
-    } else {
-        bits = 0;
-        for (int l = 0; l < kCount; ++l) bits |= inst[l] != kNoId ? 1u << l : 0u;
-    }
+    uint32_t bits = coveredLanes<kCount>(inst);
     if (bits == 0) return;
     const uint32_t first = inst[__builtin_ctz(bits)];
     if (first >= f.instanceCount || f.drawOfInstance[first] == kNoId) return;
@@ -462,6 +475,31 @@ TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* in
         if (p == last) continue;
         __builtin_prefetch(reinterpret_cast<const void*>(indices + uintptr_t(p) * 3 * sizeof(uint32_t)));
         last = p;
+    }
+}
+
+// Prefetches the vertex rows (clip, and normals where the frame has them) of the kCount
+// pixels at inst/prim, whose index triples prefetchIndices fetched a group earlier. Those
+// are real loads, so each lane goes through its own draw, and a lane whose ids are out of
+// range (never so in a VB the renderer wrote) is skipped.
+template <int kCount, bool kNormals>
+TESSERA_FORCEINLINE void prefetchVertices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
+    uint32_t lastInst = kNoId, lastPrim = kNoId;
+    for (uint32_t bits = coveredLanes<kCount>(inst); bits != 0; bits &= bits - 1) {
+        const int l = __builtin_ctz(bits);
+        if (inst[l] == lastInst && prim[l] == lastPrim) continue;
+        lastInst = inst[l];
+        lastPrim = prim[l];
+        if (lastInst >= f.instanceCount || f.drawOfInstance[lastInst] == kNoId) continue;
+        const ShadeDraw& d = f.draws[f.drawOfInstance[lastInst]];
+        if (lastPrim >= d.triangleCount) continue;
+        const uint32_t* tri = f.indices + d.indexBase + size_t(lastPrim) * 3;
+        for (int k = 0; k < 3; ++k) {
+            const size_t v = size_t(d.vertexBase) + tri[k];
+            __builtin_prefetch(f.clip + 4 * v);
+            if constexpr (kNormals)
+                if (d.flags & kDrawHasNormals) __builtin_prefetch(f.normal + 3 * v);
+        }
     }
 }
 
@@ -509,15 +547,27 @@ void shadeBinT(const ShadeBinJob& job) {
         for (int x0 = job.x0; x0 < job.x1; x0 += kLanes) {
             const int n = job.x1 - x0 < kLanes ? job.x1 - x0 : kLanes;
             const size_t row = size_t(y) * size_t(f.width) + size_t(x0);
-            // A dense mesh's pixels each show another triangle, whose indices are a cache
-            // miss: fetch those of the next group's lanes now (through the first covered
-            // lane's draw; a wrong guess costs a useless fetch, nothing more).
-            if (x0 + 2 * kLanes <= job.x1) {
-                if (tiled) {  // the next group's first run
-                    const size_t src = tileRunIndex(rowBase, x0 - job.x0 + kLanes);
-                    prefetchIndices<kTileRun>(f, job.tileInstId + src, job.tilePrimId + src);
-                } else {
-                    prefetchIndices<kLanes>(f, job.instId + row + kLanes, job.primId + row + kLanes);
+            // A dense mesh's pixels each show another triangle, whose index triple and
+            // vertex rows are cache misses in a chain: two groups ahead fetch the indices,
+            // one group ahead (the indices now in cache) the vertex rows they name. On the
+            // Stanford dragon this took raster+shade from 11.1 to 9.9 ms (2 threads, avx2,
+            // medians of 5 alternating runs; the indices alone were fetched before).
+            // The runs of kTileRun pixels (a tile row at most) `ahead` groups on, by their
+            // index in the scratch or the VB.
+            const uint32_t* const aheadInst = tiled ? job.tileInstId : job.instId;
+            const uint32_t* const aheadPrim = tiled ? job.tilePrimId : job.primId;
+            auto aheadRun = [&](int ahead, int c) {
+                const int dx = x0 - job.x0 + ahead * kLanes + c;
+                return tiled ? tileRunIndex(rowBase, dx) : row + size_t(ahead * kLanes + c);
+            };
+            for (int c = 0; c < kLanes; c += kTileRun) {
+                if (x0 + 2 * kLanes + c + kTileRun <= job.x1) {
+                    const size_t src = aheadRun(2, c);
+                    prefetchIndices<kTileRun>(f, aheadInst + src, aheadPrim + src);
+                }
+                if (x0 + kLanes + c + kTileRun <= job.x1) {
+                    const size_t src = aheadRun(1, c);
+                    prefetchVertices<kTileRun, kNormals>(f, aheadInst + src, aheadPrim + src);
                 }
             }
             const bool full = n == kLanes;
