@@ -20,9 +20,11 @@ void BinGrid::reset(int w, int h, int size) {
     if (lists.size() == n) {
         for (auto& l : lists) l.clear();  // keep the capacity of the last frame
         for (auto& l : deferred) l.clear();
+        for (auto& l : fragments) l.clear();
     } else {
         lists.assign(n, {});
         deferred.assign(n, {});
+        fragments.assign(n, {});
     }
 }
 
@@ -39,11 +41,18 @@ void ThreadBinLists::clear() {
     for (uint32_t bin : touched) {
         lists[bin].clear();
         deferred[bin].clear();
+        fragments[bin].clear();
     }
     touched.clear();
 }
 
 namespace {
+
+// A bin is touched when its first entry of any kind arrives.
+inline void touch(ThreadBinLists& lists, uint32_t bin) {
+    if (lists.lists[bin].empty() && lists.deferred[bin].empty() && lists.fragments[bin].empty())
+        lists.touched.push_back(bin);
+}
 
 // binTriangles' loop; kSplit: a facing table sends back faces to the deferred lists (a
 // separate copy, so that the common single-sided case pays nothing for it: callgrind,
@@ -60,28 +69,45 @@ void binInto(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uin
         for (int by = by0; by <= by1; ++by)
             for (int bx = bx0; bx <= bx1; ++bx) {
                 const uint32_t bin = uint32_t(by) * uint32_t(grid.binsX) + uint32_t(bx);
-                std::vector<const SetupTriangle*>& list = kind[bin];
-                // A bin is touched when the first entry of either kind arrives.
-                if (list.empty() && (deferred ? lists.lists : lists.deferred)[bin].empty())
-                    lists.touched.push_back(bin);
-                list.push_back(&tris[i]);
+                touch(lists, bin);
+                kind[bin].push_back(&tris[i]);
             }
     }
+}
+
+// Another grid than the lists were made for: nothing of the old one is kept.
+void fitGrid(const BinGrid& grid, ThreadBinLists& lists) {
+    if (lists.lists.size() == grid.binCount()) return;
+    lists.lists.assign(grid.binCount(), {});
+    lists.deferred.assign(grid.binCount(), {});
+    lists.fragments.assign(grid.binCount(), {});
+    lists.touched.clear();
 }
 
 }  // namespace
 
 void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count,
                   ThreadBinLists& lists, const uint8_t* facing) {
-    if (lists.lists.size() != grid.binCount()) {  // another grid: nothing of the old one is kept
-        lists.lists.assign(grid.binCount(), {});
-        lists.deferred.assign(grid.binCount(), {});
-        lists.touched.clear();
-    }
+    fitGrid(grid, lists);
     if (facing)
         binInto<true>(grid, tris, first, count, lists, facing);
     else
         binInto<false>(grid, tris, first, count, lists, nullptr);
+}
+
+void binFragments(const BinGrid& grid, const PixelFragment* fragments, uint32_t count, ThreadBinLists& lists) {
+    fitGrid(grid, lists);
+    // A shift where the bin size is a power of two (the default is): the two divisions per
+    // fragment were most of this loop.
+    const int shift = (grid.binSize & (grid.binSize - 1)) == 0 ? __builtin_ctz(unsigned(grid.binSize)) : -1;
+    for (uint32_t i = 0; i < count; ++i) {
+        const PixelFragment& f = fragments[i];
+        const uint32_t bx = shift >= 0 ? uint32_t(f.x) >> shift : uint32_t(f.x / grid.binSize);
+        const uint32_t by = shift >= 0 ? uint32_t(f.y) >> shift : uint32_t(f.y / grid.binSize);
+        const uint32_t bin = by * uint32_t(grid.binsX) + bx;
+        touch(lists, bin);
+        lists.fragments[bin].push_back(f);
+    }
 }
 
 void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
@@ -93,20 +119,25 @@ void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
     for (uint32_t c = 0; c < chunks.size(); ++c)
         for (uint32_t bin : chunks[c].touched)
             if (bin < sources.size()) sources[bin].push_back(c);
-    const auto merge = [&](size_t bin, std::vector<std::vector<const SetupTriangle*>> BinGrid::*gridKind,
-                           std::vector<std::vector<const SetupTriangle*>> ThreadBinLists::*chunkKind) {
-        std::vector<const SetupTriangle*>& dst = (grid.*gridKind)[bin];
+    const auto merge = [&](size_t bin, auto gridKind, auto chunkKind) {
+        auto& dst = (grid.*gridKind)[bin];
         size_t total = dst.size();
         for (uint32_t c : sources[bin]) total += (chunks[c].*chunkKind)[bin].size();
         dst.reserve(total);
         for (uint32_t c : sources[bin]) {
-            const std::vector<const SetupTriangle*>& src = (chunks[c].*chunkKind)[bin];
+            const auto& src = (chunks[c].*chunkKind)[bin];
             dst.insert(dst.end(), src.begin(), src.end());
         }
     };
     parallelFor(size_t(0), grid.binCount(), [&](size_t bin) {
         merge(bin, &BinGrid::lists, &ThreadBinLists::lists);
         merge(bin, &BinGrid::deferred, &ThreadBinLists::deferred);
+        // Fragments: 24 bytes each, a large share of a dense frame's bin entries; copied,
+        // they were 5% of MetalRough's instructions (callgrind).
+        for (uint32_t c : sources[bin]) {
+            const std::vector<PixelFragment>& src = chunks[c].fragments[bin];
+            if (!src.empty()) grid.fragments[bin].push_back({src.data(), uint32_t(src.size())});
+        }
     });
 }
 

@@ -17,20 +17,26 @@ namespace tessera {
 /// `deferred` for the back faces of double-sided draws that the front end sets aside (its
 /// `deferBackFaces`), which raster draws after the bin's other triangles (raster.h says
 /// why and how that keeps the image). Entries point into the front end's per-chunk setup
-/// arrays, which stay put until the frame is rasterized.
+/// arrays, which stay put until the frame is rasterized. And per bin the pixel fragments
+/// (setup_triangle.h) of the triangles that cover one or two centres, where the front end
+/// asks for them: spans of the chunks' own per-bin arrays (ThreadBinLists), not copies,
+/// which raster reads in place (their order is irrelevant to it, raster.h).
 struct BinGrid {
     int binSize = kDefaultBinSize;  // pixels; a multiple of kTileSize
     int binsX = 0, binsY = 0;
     int width = 0, height = 0;
     std::vector<std::vector<const SetupTriangle*>> lists;     // binsY * binsX, row-major
     std::vector<std::vector<const SetupTriangle*>> deferred;  // the same bins
+    std::vector<std::vector<FragmentSpan>> fragments;         // the same bins
     // mergeBinLists' scratch: per bin, the chunks with entries for it, in chunk order.
     std::vector<std::vector<uint32_t>> sourceChunks;
 
     void reset(int width, int height, int binSize);
     RectPx binRect(int bx, int by) const;
     size_t binCount() const { return lists.size(); }
-    bool binEmpty(size_t bin) const { return lists[bin].empty() && deferred[bin].empty(); }
+    bool binEmpty(size_t bin) const {
+        return lists[bin].empty() && deferred[bin].empty() && fragments[bin].empty();
+    }
 };
 
 /// A thread's private lists for a contiguous chunk of triangles, merged in chunk order.
@@ -40,6 +46,7 @@ struct BinGrid {
 /// 977 x 510 for the 4M-triangle height field, was 6% of its frame: perf).
 struct ThreadBinLists {
     std::vector<std::vector<const SetupTriangle*>> lists, deferred;
+    std::vector<std::vector<PixelFragment>> fragments;
     std::vector<uint32_t> touched;
 
     /// Empties the touched lists (keeping their capacity) and `touched`.
@@ -53,8 +60,12 @@ struct ThreadBinLists {
 void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count,
                   ThreadBinLists& lists, const uint8_t* facing = nullptr);
 
+/// Appends each fragment to the list of the bin of its pixel (lists.fragments).
+void binFragments(const BinGrid& grid, const PixelFragment* fragments, uint32_t count, ThreadBinLists& lists);
+
 /// Concatenates chunk lists into the grid, chunk by chunk: submission order is kept
-/// whatever the thread count. Parallel over bins.
+/// whatever the thread count; the fragments as spans of the chunks' arrays, which must
+/// stay untouched until the grid is rasterized. Parallel over bins.
 void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks);
 
 }  // namespace tessera

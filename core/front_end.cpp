@@ -23,6 +23,8 @@ inline constexpr uint32_t kChunkTriangles = 4096;
 struct Chunk {
     uint32_t draw = 0, first = 0, count = 0;
     SetupRecords& out;
+    PixelFragments& fragments;
+    bool wantFragments = false;  // FrontEndOptions::pixelFragments, where it applies
     FrontEndStats stats;
 };
 
@@ -58,6 +60,7 @@ public:
 
     void run() {
         chunk_.out.clear();
+        chunk_.fragments.clear();
         chunk_.stats.trianglesIn += chunk_.count;
         const uint32_t end = chunk_.first + chunk_.count;
         // Runs of triangles outside the clusters dropped whole (cluster_cull.h; chunks start
@@ -167,7 +170,16 @@ private:
         job.perspective = perspective_;
         job.instId = draw_.instId;
         job.out = out.data() + base;
+        PixelFragments& fragments = chunk_.fragments;
+        const size_t fragmentBase = fragments.size();
+        uint32_t fragmentCount = 0;
+        if (chunk_.wantFragments) {
+            fragments.resize(fragmentBase + size_t(kMaxPixelFragments) * count);  // unwritten likewise
+            job.fragments = fragments.data() + fragmentBase;
+            job.fragmentCount = &fragmentCount;
+        }
         out.resize(base + kernels_.setupRecords(job));
+        fragments.resize(fragmentBase + fragmentCount);
     }
 
     // Stage 3 of an unclipped triangle: edges and box first, so that a triangle covering
@@ -243,21 +255,30 @@ private:
 
 void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
                  FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats,
-                 const KernelTable* kernels, const ClusterCulling* clusters, bool deferBackFaces) {
+                 const KernelTable* kernels, const ClusterCulling* clusters, FrontEndOptions options) {
     const KernelTable& kernel = kernels ? *kernels : selectKernels();
     const ClipPlanes planes = makeClipPlanes(g.camera.znear, g.camera.infiniteFar() ? 0.0 : g.camera.zfar,
                                              g.camera.width, g.camera.height);
+    // Deferral and fragments reorder draws within a bin; raster's tie rule for them then
+    // compares (instId, primId), which is submission order only where instIds increase.
+    bool ordered = true;
+    for (size_t d = 1; d < scene.draws.size() && ordered; ++d)
+        ordered = scene.draws[d - 1].instId < scene.draws[d].instId;
+    const bool deferBackFaces = options.deferBackFaces && ordered;
+    const bool pixelFragments = options.pixelFragments && ordered;
     size_t chunkCount = 0;
     for (const scene::Draw& d : scene.draws)
         chunkCount += (scene.primitives[d.primitive].triangleCount() + kChunkTriangles - 1) / kChunkTriangles;
     scratch.setup.resize(chunkCount);
+    scratch.fragments.resize(chunkCount);
     scratch.bins.resize(chunkCount);
     std::vector<Chunk> chunks;
     chunks.reserve(chunkCount);
     for (uint32_t d = 0; d < scene.draws.size(); ++d) {
         const uint32_t n = scene.primitives[scene.draws[d].primitive].triangleCount();
         for (uint32_t first = 0; first < n; first += kChunkTriangles)
-            chunks.push_back(Chunk{d, first, std::min(kChunkTriangles, n - first), scratch.setup[chunks.size()], {}});
+            chunks.push_back(Chunk{d, first, std::min(kChunkTriangles, n - first), scratch.setup[chunks.size()],
+                                   scratch.fragments[chunks.size()], pixelFragments, {}});
     }
     grid.reset(g.camera.width, g.camera.height, binSize);
     // Per draw, the cluster test's constants (none where the scene has no bounds for it).
@@ -268,11 +289,6 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
             if (draw.primitive < clusters->perPrimitive.size() && !clusters->perPrimitive[draw.primitive].empty())
                 cullFrames[d] = clusterCullFrame(g.camera, g.matrices, draw, scene.materialOf(draw).doubleSided);
         }
-
-    // Deferral reorders draws within a bin; raster's tie rule for the deferred ones then
-    // compares (instId, primId), which is submission order only where instIds increase.
-    for (size_t d = 1; d < scene.draws.size() && deferBackFaces; ++d)
-        deferBackFaces = scene.draws[d - 1].instId < scene.draws[d].instId;
 
     // Stages 2-4 per chunk, in parallel; each chunk bins into its own lists.
     parallelFor(size_t(0), chunks.size(), [&](size_t i) {
@@ -287,6 +303,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
                                     ? g.facing[chunks[i].draw].data()
                                     : nullptr;
         binTriangles(grid, chunks[i].out.data(), 0, uint32_t(chunks[i].out.size()), bins, facing);
+        binFragments(grid, chunks[i].fragments.data(), uint32_t(chunks[i].fragments.size()), bins);
     });
     // Merge in chunk order: every bin keeps submission order.
     mergeBinLists(grid, scratch.bins);
@@ -304,6 +321,8 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
         }
         for (const auto& l : grid.lists) stats->binEntries += l.size();
         for (const auto& l : grid.deferred) stats->deferredEntries += l.size();
+        for (const auto& spans : grid.fragments)
+            for (const FragmentSpan& span : spans) stats->pixelFragments += span.count;
         stats->binEntries += stats->deferredEntries;
     }
 }

@@ -32,6 +32,21 @@ struct FrontEndStats {
     uint64_t setupTriangles = 0;   // records handed to raster (clipped pieces count apart)
     uint64_t binEntries = 0;       // (bin, triangle) pairs
     uint64_t deferredEntries = 0;  // of those, double-sided back faces deferred (BinGrid)
+    uint64_t pixelFragments = 0;   // covered centres binned as fragments (BinGrid), not as
+                                   // records (not in binEntries)
+};
+
+/// What the front end may reorder or resolve early. The image is the same either way
+/// (raster.h), and both apply only where the draws are in increasing instId order, which
+/// makes submission order the contract's (instId, primId) order that raster's tie rule
+/// compares (every loaded or built scene is).
+struct FrontEndOptions {
+    /// Bin the back faces of double-sided draws into the grid's deferred lists, which raster
+    /// draws last, skipping the tiles already nearer than them.
+    bool deferBackFaces = true;
+    /// Bin the triangles that cover one or two pixel centres as those pixels' fragments
+    /// (setup_triangle.h PixelFragment): a depth test each in raster, not a record.
+    bool pixelFragments = true;
 };
 
 /// An allocator whose resize() leaves new elements unwritten instead of zeroing them: the
@@ -53,11 +68,14 @@ struct UnwrittenAllocator : std::allocator<T> {
 
 /// One chunk's set-up triangles, in submission order.
 using SetupRecords = std::vector<SetupTriangle, UnwrittenAllocator<SetupTriangle>>;
+/// One chunk's pixel fragments (setup_triangle.h), in submission order.
+using PixelFragments = std::vector<PixelFragment, UnwrittenAllocator<PixelFragment>>;
 
 /// What the front end keeps between frames: the set-up triangles, one array per chunk (the
 /// bins point into them, so they are never copied), and the per-chunk bin lists.
 struct FrontEndScratch {
     std::vector<SetupRecords> setup;  // per chunk
+    std::vector<PixelFragments> fragments;  // per chunk
     std::vector<ThreadBinLists> bins;               // per chunk
 };
 
@@ -66,14 +84,9 @@ struct FrontEndScratch {
 /// `kernels`: the table whose setup classifier to use (default: selectKernels()).
 /// `clusters`: the scene's cluster bounds (buildClusterCulling), or null to test every
 /// triangle on its own; the result is the same either way.
-/// `deferBackFaces`: bin the back faces of double-sided draws into the grid's deferred
-/// lists, which raster draws last, skipping the tiles already nearer than them (raster.h);
-/// the image is the same either way. Only where the draws are in increasing instId order,
-/// which makes submission order the contract's (instId, primId) order that raster's tie
-/// rule for deferred triangles compares (every loaded or built scene is).
 void runFrontEnd(const scene::Scene& scene, const FrameGeometry& geometry, int binSize,
                  FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats,
                  const KernelTable* kernels = nullptr, const ClusterCulling* clusters = nullptr,
-                 bool deferBackFaces = true);
+                 FrontEndOptions options = {});
 
 }  // namespace tessera

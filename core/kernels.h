@@ -28,14 +28,16 @@ constexpr int tileMajorIndex(int x, int y, int tilesX) {
 /// row by row, 64 pixels each, row-major inside a tile, so every SIMD row group is one
 /// contiguous load; tileMajorIndex), then copies the bin out to the row-major visibility
 /// buffer.
-/// `deferred` triangles (BinGrid) go after all of `triangles`, only into the pixels whose
-/// stored key they may beat (raster.h).
+/// `fragments` (BinGrid) go after all of `triangles`, and `deferred` triangles after those,
+/// only into the pixels whose stored key they may beat (raster.h).
 struct RasterBinJob {
     RectPx binRect;                 // pixels of this bin, clipped to the image
     const SetupTriangle* const* triangles;  // submission order
     uint32_t triangleCount;
     const SetupTriangle* const* deferred = nullptr;  // submission order among themselves
     uint32_t deferredCount = 0;
+    const FragmentSpan* fragments = nullptr;  // any order
+    uint32_t fragmentSpans = 0;
     double* depthKey;               // visibility buffer, row-major, `stride` pixels a row;
                                     // null: the depth keys are not kept (ids only)
     uint32_t* instId;
@@ -126,6 +128,11 @@ struct SetupRecordsJob {
     bool perspective;            // depth key 1/w, else -Z
     uint32_t instId;
     SetupTriangle* out;          // room for `count` records
+    // Where set, a triangle that covers one or two pixel centres is appended here as its
+    // fragments (setup_triangle.h pixelFragmentsOf, bit for bit) instead of as a record:
+    // room for kMaxPixelFragments * count, the count kept in *fragmentCount.
+    PixelFragment* fragments = nullptr;
+    uint32_t* fragmentCount = nullptr;
 };
 /// Returns the number of records written.
 using SetupRecordsFn = uint32_t (*)(const SetupRecordsJob& job);

@@ -62,6 +62,10 @@ void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, Visi
         job.deferred = grid.deferred[bin].data();
         job.deferredCount = uint32_t(grid.deferred[bin].size());
     }
+    if (bin < grid.fragments.size()) {
+        job.fragments = grid.fragments[bin].data();
+        job.fragmentSpans = uint32_t(grid.fragments[bin].size());
+    }
     job.depthKey = vb.depthKey.empty() ? nullptr : vb.depthKey.data();  // null: not kept
     job.instId = vb.instId.data();
     job.primId = vb.primId.data();

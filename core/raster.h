@@ -48,8 +48,13 @@ struct RasterScratch {
 /// (its floor, computed once before the deferred list) is above that, and in the other
 /// tiles leaves those pixels out before the coverage test (a compare per row group). On a
 /// closed double-sided mesh that is most back faces: drawn after the front faces that hide
-/// them, where in submission order the two interleave. Called per worker
-/// thread on its own bin, with that thread's scratch.
+/// them, where in submission order the two interleave. Between the two lists, the bin's
+/// pixel fragments (setup_triangle.h), under the deferred triangles' tie rule: each a
+/// depth test and a write, where its triangle as a record would have cost the setup of a
+/// small triangle's tiles (about 340 instructions a record on the Stanford dragon,
+/// callgrind). The rule makes their order irrelevant: the winner of a pixel is the nearest
+/// fragment, earliest in (instId, primId) order among equals, whatever came first. Called
+/// per worker thread on its own bin, with that thread's scratch.
 void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, VisibilityBuffer& vb,
                RasterScratch& scratch);
 

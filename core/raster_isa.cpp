@@ -118,8 +118,11 @@ constexpr uint32_t kPrefetchAhead = 8;
 // A deferred triangle's fragment at a depth tie (key == old) wins where the stored pixel's
 // triangle comes later in (instId, primId) order, the contract's submission order
 // (raster.h); never over the background, which an in-order pass never writes at a tie.
+TESSERA_FORCEINLINE bool winsTie(uint32_t inst, uint32_t prim, uint32_t oldInst, uint32_t oldPrim) {
+    return oldInst != kNoId && (inst < oldInst || (inst == oldInst && prim < oldPrim));
+}
 TESSERA_FORCEINLINE bool winsTie(const SetupTriangle& t, uint32_t oldInst, uint32_t oldPrim) {
-    return oldInst != kNoId && (t.instId < oldInst || (t.instId == oldInst && t.primId < oldPrim));
+    return winsTie(t.instId, t.primId, oldInst, oldPrim);
 }
 
 // The tiles [itx0, itx1] x [ity0, ity1] of the bin all have a floor (raster.h) above the
@@ -296,6 +299,21 @@ void rasterBin(const RasterBinJob& job) {
         prefetch(job.triangles, job.triangleCount, n);
         rasterTriangle<false>(job, *job.triangles[n], tilesX, o);
     }
+    // The fragments, before the deferred triangles, whose tile floors they may raise. A
+    // fragment is a small triangle's one covered pixel: its key already clamped, so the
+    // depth test and the tie rule are all that is left.
+    for (uint32_t s = 0; s < job.fragmentSpans; ++s)
+        for (uint32_t n = 0; n < job.fragments[s].count; ++n) {
+            const PixelFragment& f = job.fragments[s].data[n];
+            const int i = tileMajorIndex(f.x - bin.x0, f.y - bin.y0, tilesX);
+            const double old = job.scratchDepth[i];
+            if (f.key > old ||
+                (f.key == old && winsTie(f.instId, f.primId, job.scratchInst[i], job.scratchPrim[i]))) {
+                job.scratchDepth[i] = f.key;
+                job.scratchInst[i] = f.instId;
+                job.scratchPrim[i] = f.primId;
+            }
+        }
     if (job.deferredCount > 0) {
         computeTileFloors(job, tilesX * tilesY);
         for (uint32_t n = 0; n < job.deferredCount; ++n) {

@@ -70,7 +70,8 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
 
     const auto t1 = std::chrono::steady_clock::now();
     runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_,
-                options_.clusterCulling ? &clusters_ : nullptr, options_.deferBackFaces);
+                options_.clusterCulling ? &clusters_ : nullptr,
+                FrontEndOptions{options_.deferBackFaces, options_.pixelFragments});
     local.frontEndMs = msSince(t1);
 
     const auto t2 = std::chrono::steady_clock::now();

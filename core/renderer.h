@@ -32,6 +32,8 @@ struct RenderOptions {
                                      // the same image; false to measure the saving)
     bool deferBackFaces = true;      // raster double-sided back faces last, past a depth
                                      // floor per tile (raster.h; exact likewise)
+    bool pixelFragments = true;      // triangles of one or two pixel centres binned as
+                                     // those pixels' fragments (front_end.h; exact likewise)
 };
 
 /// Wall-clock milliseconds per stage of the last frame, and counters.

@@ -257,8 +257,9 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     const vintx ex[3] = {x[0], select(ccw, x[2], x[1]), select(ccw, x[1], x[2])};
     const vintx ey[3] = {y[0], select(ccw, y[2], y[1]), select(ccw, y[1], y[2])};
     alignas(64) int32_t edgeA[3][kLanes], edgeB[3][kLanes], edgeX[3][kLanes], edgeY[3][kLanes], bias[3][kLanes];
+    EdgeLanes edges[3];
     for (int k = 0; k < 3; ++k) {
-        const EdgeLanes e = makeEdge(ex[k], ey[k], ex[(k + 1) % 3], ey[(k + 1) % 3]);
+        const EdgeLanes& e = edges[k] = makeEdge(ex[k], ey[k], ex[(k + 1) % 3], ey[(k + 1) % 3]);
         store(edgeA[k], e.a);
         store(edgeB[k], e.b);
         store(edgeX[k], e.ax);
@@ -304,8 +305,67 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     storeu(plane[3], min(key[2], min(key[1], key[0])));
     storeu(plane[4], max(key[2], max(key[1], key[0])));
 
+    // Pixel fragments: the lanes whose small box has at most two covered centres (none is
+    // possible only for triangles the classifier would have dropped), found by its walk, and their keys by depthKeyAt's steps in its order (tile base, x step, y step,
+    // clamp; tiles at multiples of kTileSize).
+    uint32_t fragmentBits = 0;
+    alignas(64) int32_t fragmentX[kMaxPixelFragments][kLanes], fragmentY[kMaxPixelFragments][kLanes];
+    alignas(64) int32_t fragmentCount[kLanes];
+    alignas(64) double fragmentKey[kMaxPixelFragments][kLanes];
+    if (job.fragments) {
+        // The int32 walk is exact for spans below 2^kSpanBits, which every triangle the
+        // classifier keeps has; any other stays a record.
+        const vintx spanX = max3(x[0], x[1], x[2]) - min3(x[0], x[1], x[2]);
+        const vintx spanY = max3(y[0], y[1], y[2]) - min3(y[0], y[1], y[2]);
+        const vmaskx inRange = (srl(spanX, kSpanBits) | srl(spanY, kSpanBits)) == vintx(zero);
+        const vintx boxPixels = (centres.x1 - centres.x0) * (centres.y1 - centres.y0);
+        const vmaskx walk = ok & inRange & (boxPixels <= vintx(int32_t(kSmallBoxPixels)));
+        vintx px = (centres.x0 << kSubpixelBits) + vintx(kSubpixelScale / 2);
+        vintx py = (centres.y0 << kSubpixelBits) + vintx(kSubpixelScale / 2);
+        const vintx rowStartFx = px, rowEndFx = centres.x1 << kSubpixelBits;
+        vintx count(zero), hitX[kMaxPixelFragments], hitY[kMaxPixelFragments];
+        for (int j = 0; j < kMaxPixelFragments; ++j) hitX[j] = hitY[j] = vintx(zero);
+        for (int32_t i = 0; i < int32_t(kSmallBoxPixels); ++i) {
+            const vmaskx live = walk & (vintx(i) < boxPixels) & (count <= vintx(kMaxPixelFragments));
+            if (none(live)) break;
+            const vintx e = edgeAt(edges[0], px, py) | edgeAt(edges[1], px, py) | edgeAt(edges[2], px, py);
+            const vmaskx inside = live & (e >= vintx(zero));
+            for (int j = 0; j < kMaxPixelFragments; ++j) {
+                const vmaskx slot = inside & (count == vintx(j));
+                hitX[j] = select(slot, px, hitX[j]);
+                hitY[j] = select(slot, py, hitY[j]);
+            }
+            count = select(inside, count + vintx(1), count);
+            px = px + vintx(kSubpixelScale);
+            const vmaskx wrap = px > rowEndFx;
+            px = select(wrap, rowStartFx, px);
+            py = select(wrap, py + vintx(kSubpixelScale), py);
+        }
+        const vmaskx asFragments = walk & (count <= vintx(kMaxPixelFragments));
+        fragmentBits = movemask(asFragments);
+        if (fragmentBits) {
+            store(fragmentCount, count);
+            const vintx tileMask(~(kTileSize - 1));
+            for (int j = 0; j < kMaxPixelFragments; ++j) {
+                const vintx fx = srl(hitX[j], kSubpixelBits), fy = srl(hitY[j], kSubpixelBits);  // centre -> pixel
+                const vintx tx = fx & tileMask, ty = fy & tileMask;
+                const vdoublex base = k0 + kx * (toDouble(tx) + vdoublex(0.5)) + ky * (toDouble(ty) + vdoublex(0.5));
+                const vdoublex key = base + kx * toDouble(fx - tx) + ky * toDouble(fy - ty);
+                storeu(fragmentKey[j], min(max(key, vdoublex::loadu(plane[3])), vdoublex::loadu(plane[4])));
+                store(fragmentX[j], fx);
+                store(fragmentY[j], fy);
+            }
+        }
+    }
+
     for (uint32_t bits = movemask(ok); bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
+        if ((fragmentBits >> l) & 1u) {
+            for (int j = 0; j < fragmentCount[l]; ++j)
+                job.fragments[(*job.fragmentCount)++] = {fragmentKey[j][l], fragmentX[j][l], fragmentY[j][l],
+                                                         job.instId, uint32_t(triBuf[l])};
+            continue;
+        }
         SetupTriangle& t = job.out[written++];
         for (int k = 0; k < 3; ++k) {
             const int64_t ea = edgeA[k][l], eb = edgeB[k][l];

@@ -83,4 +83,45 @@ inline bool mayCoverACentre(const SetupTriangle& t) {
     return false;
 }
 
+/// A covered pixel centre of a triangle that covers one or two (pixelFragmentsOf): most of
+/// a dense mesh's set-up triangles, which as records cost raster far more than their
+/// pixels. Resolved by the binner (binner.h), drawn by raster after a bin's in-order
+/// triangles with the tie rule of the deferred ones (raster.h), so the buffer is the one
+/// the record would give. 24 bytes, where a record is 112.
+struct PixelFragment {
+    double key;     // depthKeyAt at the pixel (its tile's origin a multiple of kTileSize)
+    int32_t x, y;   // the pixel
+    uint32_t instId, primId;
+};
+static_assert(sizeof(PixelFragment) == 24);
+
+/// A run of fragments in place: one chunk's for one bin (binner.h).
+struct FragmentSpan {
+    const PixelFragment* data;
+    uint32_t count;
+};
+
+/// The most fragments a triangle becomes; one that covers more stays a record.
+inline constexpr int kMaxPixelFragments = 2;
+
+/// The covered centres of `t` as fragments, in row-major order, when its box is small
+/// (kSmallBoxPixels) and they are at most kMaxPixelFragments: their count, 0 included (a
+/// record that covers no centre draws nothing). Otherwise -1: `t` stays a record. The
+/// same exact edge test as raster, and the key of raster's small-triangle path: tiles sit
+/// at multiples of kTileSize because bins do (binner.h).
+inline int pixelFragmentsOf(const SetupTriangle& t, PixelFragment out[kMaxPixelFragments]) {
+    const RectPx& r = t.bbox;
+    if (int64_t(r.x1 - r.x0) * int64_t(r.y1 - r.y0) > kSmallBoxPixels) return -1;
+    int n = 0;
+    for (int32_t y = r.y0; y < r.y1; ++y)
+        for (int32_t x = r.x0; x < r.x1; ++x) {
+            const int64_t px = pixelCentreFx(x), py = pixelCentreFx(y);
+            if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) < 0) continue;
+            if (n == kMaxPixelFragments) return -1;
+            const int32_t tx = x - x % kTileSize, ty = y - y % kTileSize;  // x, y >= 0
+            out[n++] = {depthKeyAt(t, tx, ty, x, y), x, y, t.instId, t.primId};
+        }
+    return n;
+}
+
 }  // namespace tessera

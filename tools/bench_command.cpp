@@ -80,6 +80,7 @@ int benchCommand(int argc, char** argv) {
             {"setup_triangles", stats.frontEnd.setupTriangles},
             {"bin_entries", stats.frontEnd.binEntries},
             {"deferred_entries", stats.frontEnd.deferredEntries},
+            {"pixel_fragments", stats.frontEnd.pixelFragments},
             {"peak_rss_mb", peakRssMb()},
             {"isa", isaName(renderer.isa())},
             {"cpu", cpuModelName()},

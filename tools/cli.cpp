@@ -77,6 +77,7 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--generic-shading") o.render.specialise = false;
         else if (a == "--no-cluster-culling") o.render.clusterCulling = false;
         else if (a == "--no-deferred-back-faces") o.render.deferBackFaces = false;
+        else if (a == "--no-pixel-fragments") o.render.pixelFragments = false;
         else if (a == "--json") {
             o.json = true;
             if (i + 1 < argc && argv[i + 1][0] != '-') o.jsonPath = argv[++i];

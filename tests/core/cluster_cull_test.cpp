@@ -23,6 +23,7 @@
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
 #include "support/camera_support.h"
+#include "support/raster_support.h"
 
 namespace tessera {
 namespace {
@@ -170,6 +171,7 @@ TEST(ClusterCull, RefusesWhatItCannotBound) {
 }
 
 TEST(ClusterCull, FrontEndGivesTheSameRecordsAndBinsWithAndWithoutClusters) {
+    uint64_t fragmentsSeen = 0;
     for (const scene::Scene& s : cullScenes()) {
         const ClusterCulling culling = buildClusterCulling(s);
         for (const CameraSetup& camera : orbit(s, 7)) {
@@ -182,6 +184,8 @@ TEST(ClusterCull, FrontEndGivesTheSameRecordsAndBinsWithAndWithoutClusters) {
             EXPECT_EQ(plain.clusterCulled, 0u);
             EXPECT_EQ(clustered.setupTriangles, plain.setupTriangles) << s.sourcePath;
             EXPECT_EQ(clustered.binEntries, plain.binEntries) << s.sourcePath;
+            EXPECT_EQ(clustered.pixelFragments, plain.pixelFragments) << s.sourcePath;
+            fragmentsSeen += plain.pixelFragments;
             // Every dropped triangle is accounted for: the cluster counter takes over back faces
             // (and the few repeated, outside or refused ones among them).
             EXPECT_LE(clustered.culledBackFace + clustered.clusterCulled,
@@ -194,6 +198,12 @@ TEST(ClusterCull, FrontEndGivesTheSameRecordsAndBinsWithAndWithoutClusters) {
                     EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(SetupTriangle)), 0)
                         << s.sourcePath << " chunk " << c;
                 }
+                const PixelFragments &fa = plainScratch.fragments[c], &fb = clusterScratch.fragments[c];
+                ASSERT_EQ(fa.size(), fb.size()) << s.sourcePath << " chunk " << c;
+                if (!fa.empty()) {
+                    EXPECT_EQ(std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(PixelFragment)), 0)
+                        << s.sourcePath << " chunk " << c;
+                }
             }
             ASSERT_EQ(plainGrid.lists.size(), clusterGrid.lists.size());
             for (size_t bin = 0; bin < plainGrid.lists.size(); ++bin) {
@@ -203,9 +213,16 @@ TEST(ClusterCull, FrontEndGivesTheSameRecordsAndBinsWithAndWithoutClusters) {
                     EXPECT_EQ(a[k]->instId, b[k]->instId);
                     EXPECT_EQ(a[k]->primId, b[k]->primId);
                 }
+                const std::vector<PixelFragment> fa = test::binFragments(plainGrid, bin),
+                                                 fb = test::binFragments(clusterGrid, bin);
+                ASSERT_EQ(fa.size(), fb.size()) << s.sourcePath << " bin " << bin;
+                if (!fa.empty()) {
+                    EXPECT_EQ(std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(PixelFragment)), 0);
+                }
             }
         }
     }
+    EXPECT_GT(fragmentsSeen, 0u);  // the comparison above covered fragments too
 }
 
 TEST(ClusterCull, RendererGivesTheSameVisibilityBufferWithAndWithout) {

@@ -277,7 +277,9 @@ TEST(Raster, SmallAndLargeTrianglesMatchAPerPixelModelOnEveryIsa) {
 // order, as the front end guarantees where it defers; most depth planes are flat at one of
 // three keys, so that many fragments tie and the deferred ones must lose to earlier
 // triangles and win against later ones. Triangles stacked in depth order, some far behind
-// the rest, make the deferred pass leave most of its pixels out before coverage.
+// the rest, make the deferred pass leave most of its pixels out before coverage. The same
+// again with the triangles of one or two centres as pixel fragments (front_end.h), which
+// raster draws between the two passes with the deferred pass's tie rule.
 TEST(Raster, DeferredTrianglesGiveTheInOrderImageOnEveryIsa) {
     std::mt19937 rng(2024);
     const int w = 90, h = 70;
@@ -312,18 +314,27 @@ TEST(Raster, DeferredTrianglesGiveTheInOrderImageOnEveryIsa) {
     size_t ties = 0;
     const VisibilityBuffer want = inOrderModel(tris, w, h, &ties);
     ASSERT_GT(ties, size_t(2000));
-    size_t deferred = 0;
-    for (const SetupTriangle& t : tris) deferred += facing[t.primId] == uint8_t(Facing::Back);
+    size_t deferred = 0, asFragments = 0;
+    for (const SetupTriangle& t : tris) {
+        deferred += facing[t.primId] == uint8_t(Facing::Back);
+        PixelFragment f[kMaxPixelFragments];
+        asFragments += pixelFragmentsOf(t, f) > 0;
+    }
     ASSERT_GT(deferred, tris.size() / 4);
+    ASSERT_GT(asFragments, tris.size() / 4);
     for (const Isa isa : compiledIsas()) {
         if (!isSupported(isa)) continue;
-        for (const int bin : {8, 64, 128}) {
-            const VisibilityBuffer got = test::rasterizeAll(tris, w, h, bin, isa, facing.data());
-            EXPECT_EQ(got.instId, want.instId) << isaName(isa) << " bin " << bin;
-            EXPECT_EQ(got.primId, want.primId) << isaName(isa) << " bin " << bin;
-            EXPECT_EQ(std::memcmp(got.depthKey.data(), want.depthKey.data(), want.depthKey.size() * sizeof(double)), 0)
-                << isaName(isa) << " bin " << bin;
-        }
+        for (const int bin : {8, 64, 128})
+            for (const bool fragments : {false, true}) {
+                const VisibilityBuffer got = test::rasterizeAll(tris, w, h, bin, isa, facing.data(), fragments);
+                const std::string what = std::string(isaName(isa)) + " bin " + std::to_string(bin) +
+                                         (fragments ? " with fragments" : "");
+                EXPECT_EQ(got.instId, want.instId) << what;
+                EXPECT_EQ(got.primId, want.primId) << what;
+                EXPECT_EQ(
+                    std::memcmp(got.depthKey.data(), want.depthKey.data(), want.depthKey.size() * sizeof(double)), 0)
+                    << what;
+            }
     }
 }
 
@@ -332,9 +343,11 @@ struct DeferralRun {
     FrameStats stats;
 };
 
-DeferralRun rasterizeWith(const scene::Scene& s, const CameraSetup& camera, bool defer, int threads = 0) {
+DeferralRun rasterizeWith(const scene::Scene& s, const CameraSetup& camera, bool defer, int threads = 0,
+                          bool fragments = true) {
     RenderOptions o;
     o.deferBackFaces = defer;
+    o.pixelFragments = fragments;
     o.threads = threads;
     DeferralRun r;
     Renderer(s, o).rasterize(camera, r.vb, &r.stats);
@@ -366,12 +379,15 @@ TEST(RasterDeferral, RendererGivesTheSameVisibilityBufferWithAndWithout) {
         for (const double d : {0.05, 0.4, 1.3, 3.0}) {
             const glm::dvec3 dir = glm::normalize(glm::dvec3(0.4 - 0.3 * i, 0.3, 1.0));
             const CameraSetup camera = test::lookingAt(centre + dir * d * radius, centre, 517 - 100 * i, 301, 1e-3 * radius);
-            const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, false);
+            const DeferralRun with = rasterizeWith(s, camera, true),
+                              without = rasterizeWith(s, camera, false, 0, false);
             const std::string what = s.sourcePath + " at " + std::to_string(d) + " radii";
             expectSameBuffers(with.vb, without.vb, what);
             expectSameBuffers(rasterizeWith(s, camera, true, 1).vb, without.vb, what + ", 1 thread");
             EXPECT_EQ(without.stats.frontEnd.deferredEntries, 0u);
-            EXPECT_EQ(with.stats.frontEnd.binEntries, without.stats.frontEnd.binEntries) << what;
+            EXPECT_EQ(rasterizeWith(s, camera, true, 0, false).stats.frontEnd.binEntries,
+                      without.stats.frontEnd.binEntries)
+                << what;
             deferred += with.stats.frontEnd.deferredEntries;
             ++i;
         }
@@ -416,6 +432,72 @@ TEST(RasterDeferral, DeferredBackFacesWinTiesAgainstLaterTriangles) {
     const DeferralRun swapped = rasterizeWith(s, camera, true);
     EXPECT_EQ(swapped.stats.frontEnd.deferredEntries, 0u);
     expectSameBuffers(swapped.vb, rasterizeWith(s, camera, false).vb, "draws out of instId order");
+}
+
+// Through the whole renderer: the same visibility buffer with the triangles of one or two
+// centres resolved as pixel fragments (front_end.h) and without, on single- and
+// double-sided meshes whose triangles are about a pixel, from near and far, on 1 and 2
+// threads (the fragments of a bin then come from several chunks); and fragments are made.
+TEST(RasterFragments, RendererGivesTheSameVisibilityBufferWithAndWithout) {
+    std::vector<scene::Scene> scenes;
+    scenes.push_back(scene::makeBuiltinScene("sphere:200000"));
+    scenes.push_back(scene::extreme::makeConvexSolidsScene(false));
+    scenes.push_back(scene::extreme::makeConvexSolidsScene(true));
+    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) +
+                                     "/scenes/MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb"));
+    for (const scene::Scene& s : scenes) {
+        const scene::Bounds b = scene::sceneBounds(s);
+        const glm::dvec3 lo(b.min), hi(b.max), centre = (lo + hi) * 0.5;
+        const double radius = std::max(glm::length(hi - lo) * 0.5, 1e-6);
+        size_t fragments = 0;
+        int i = 0;
+        for (const double d : {0.4, 1.3, 3.0, 9.0}) {
+            const glm::dvec3 dir = glm::normalize(glm::dvec3(0.4 - 0.3 * i, 0.3, 1.0));
+            const CameraSetup camera = test::lookingAt(centre + dir * d * radius, centre, 517 - 100 * i, 301, 1e-3 * radius);
+            const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, true, 0, false);
+            const std::string what = s.sourcePath + " at " + std::to_string(d) + " radii";
+            expectSameBuffers(with.vb, without.vb, what);
+            expectSameBuffers(rasterizeWith(s, camera, true, 1).vb, without.vb, what + ", 1 thread");
+            expectSameBuffers(rasterizeWith(s, camera, false).vb, without.vb, what + ", not deferred");
+            EXPECT_EQ(without.stats.frontEnd.pixelFragments, 0u);
+            EXPECT_LE(with.stats.frontEnd.setupTriangles, without.stats.frontEnd.setupTriangles) << what;
+            fragments += with.stats.frontEnd.pixelFragments;
+            ++i;
+        }
+        EXPECT_GT(fragments, 100u) << s.sourcePath;
+    }
+}
+
+// Two grids in one plane at exactly the same place, seen straight on: every vertex has the
+// same w, so every key is clamped to the same 1 / w and every covered pixel is a depth tie,
+// which the contract gives to the first draw. Its triangles are about a pixel, so most are
+// pixel fragments; the second's are large, records drawn in the bins' first pass. The
+// first draw's fragments then come after the second draw's pixels and must win the ties
+// by the tie rule. With the draws out of instId order there are no fragments (and the
+// draw submitted first keeps the ties).
+TEST(RasterFragments, FragmentsTieAsTheirTrianglesWould) {
+    scene::Scene s;
+    s.materials.push_back(scene::Material{});
+    scene::Primitive fine = scene::makeGrid(150, 110, 0.3f, 5), coarse = scene::makeGrid(3, 2, 0.2f, 9);
+    fine.material = coarse.material = 0;
+    const glm::dmat4 place = glm::translate(glm::dmat4(1.0), glm::dvec3(-0.5, -0.5, 0.0));
+    const uint32_t first = scene::addMesh(s, fine, place);
+    scene::addMesh(s, coarse, place);
+    const CameraSetup camera = test::lookingAt({0.0, 0.0, 1.2}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
+    const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, true, 0, false);
+    expectSameBuffers(with.vb, without.vb, "coincident grids");
+    EXPECT_GT(with.stats.frontEnd.pixelFragments, uint64_t(160 * 120 / 2));
+    size_t covered = 0;
+    for (const uint32_t id : with.vb.instId) {
+        if (id == kNoId) continue;
+        ++covered;
+        ASSERT_EQ(id, first);
+    }
+    EXPECT_GT(covered, size_t(160 * 120 / 2));
+    std::swap(s.draws[0], s.draws[1]);
+    const DeferralRun swapped = rasterizeWith(s, camera, true);
+    EXPECT_EQ(swapped.stats.frontEnd.pixelFragments, 0u);
+    expectSameBuffers(swapped.vb, rasterizeWith(s, camera, true, 0, false).vb, "draws out of instId order");
 }
 
 }  // namespace

@@ -303,6 +303,54 @@ TEST(SetupRecords, EveryIsaBuildsTheScalarRecordsBitForBit) {
                     << isaName(isa) << " perspective " << perspective << " record " << i << " (triangle "
                     << expected[i].primId << ") index count " << indexCount;
         }
+
+        // With fragments asked for: the records of the triangles that cover more than two
+        // centres (or have a box above kSmallBoxPixels), and the fragments of the others,
+        // each in order, bit for bit what the scalar pixelFragmentsOf makes of the records.
+        std::vector<SetupTriangle> expectedRecords;
+        std::vector<PixelFragment> expectedFragments;
+        size_t asFragments = 0;
+        for (const SetupTriangle& st : expected) {
+            PixelFragment f[kMaxPixelFragments];
+            const int n = pixelFragmentsOf(st, f);
+            if (n < 0) {
+                expectedRecords.push_back(st);
+                continue;
+            }
+            ++asFragments;
+            expectedFragments.insert(expectedFragments.end(), f, f + n);
+        }
+        EXPECT_GT(asFragments, expected.size() / 10) << perspective;
+        EXPECT_GT(expectedRecords.size(), expected.size() / 10) << perspective;
+        for (Isa isa : supportedIsas()) {
+            std::vector<SetupTriangle> got(triangles.size());
+            std::vector<PixelFragment> fragments(triangles.size() * kMaxPixelFragments);
+            uint32_t fragmentCount = 0;
+            SetupRecordsJob job;
+            job.indices = indices.data();
+            job.indexCount = indices.size();
+            job.triangles = triangles.data();
+            job.count = uint32_t(triangles.size());
+            job.snapped = snapped.data();
+            job.clip = &clip[0].x;
+            job.width = kWidth;
+            job.height = kHeight;
+            job.perspective = perspective;
+            job.instId = 7;
+            job.out = got.data();
+            job.fragments = fragments.data();
+            job.fragmentCount = &fragmentCount;
+            const uint32_t written = selectKernels(isa).setupRecords(job);
+            ASSERT_EQ(written, expectedRecords.size()) << isaName(isa) << " perspective " << perspective;
+            ASSERT_EQ(fragmentCount, expectedFragments.size()) << isaName(isa) << " perspective " << perspective;
+            for (size_t i = 0; i < expectedRecords.size(); ++i)
+                ASSERT_EQ(std::memcmp(&got[i], &expectedRecords[i], sizeof(SetupTriangle)), 0)
+                    << isaName(isa) << " perspective " << perspective << " record " << i;
+            for (size_t i = 0; i < expectedFragments.size(); ++i)
+                ASSERT_EQ(std::memcmp(&fragments[i], &expectedFragments[i], sizeof(PixelFragment)), 0)
+                    << isaName(isa) << " perspective " << perspective << " fragment " << i << " (triangle "
+                    << expectedFragments[i].primId << ")";
+        }
     }
 }
 

@@ -22,7 +22,9 @@
 
 namespace tessera::test {
 
-/// Stages 1-4 of one frame, as the Renderer runs them.
+/// Stages 1-4 of one frame, as the Renderer runs them, but with every set-up triangle kept
+/// as a record (no pixel fragments, front_end.h), which the analyses below read; the tests
+/// compare them with the Renderer's visibility buffer, which the fragments feed.
 struct FrontEndFrame {
     CameraSetup camera;
     FrameGeometry geometry;
@@ -37,7 +39,9 @@ inline FrontEndFrame runFront(const scene::Scene& scene, int width, int height,
     FrontEndFrame f;
     f.camera = resolveCamera(scene, flags, width, height);
     f.geometry = transformVertices(scene, f.camera);
-    runFrontEnd(scene, f.geometry, kDefaultBinSize, f.scratch, f.grid, &f.stats);
+    FrontEndOptions records;
+    records.pixelFragments = false;
+    runFrontEnd(scene, f.geometry, kDefaultBinSize, f.scratch, f.grid, &f.stats, nullptr, nullptr, records);
     for (const auto& chunk : f.scratch.setup) f.setup.insert(f.setup.end(), chunk.begin(), chunk.end());
     return f;
 }

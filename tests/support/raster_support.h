@@ -53,15 +53,34 @@ inline std::vector<int> coverageCount(const std::vector<SetupTriangle>& tris, in
     return count;
 }
 
+/// The fragments of bin `bin`, its spans concatenated in order.
+inline std::vector<PixelFragment> binFragments(const BinGrid& grid, size_t bin) {
+    std::vector<PixelFragment> out;
+    for (const FragmentSpan& s : grid.fragments[bin]) out.insert(out.end(), s.data, s.data + s.count);
+    return out;
+}
+
 /// Bins and rasterizes `tris` (in order) into a fresh visibility buffer; with `facing` (a
-/// Facing per primId), its back faces through the bins' deferred lists.
+/// Facing per primId), its back faces through the bins' deferred lists; with `fragments`,
+/// the triangles that pixelFragmentsOf turns into pixel fragments as those (front_end.h).
 inline VisibilityBuffer rasterizeAll(const std::vector<SetupTriangle>& tris, int width, int height,
                                      int binSize = kDefaultBinSize, Isa isa = Isa::Scalar,
-                                     const uint8_t* facing = nullptr) {
+                                     const uint8_t* facing = nullptr, bool fragments = false) {
     BinGrid grid;
     grid.reset(width, height, binSize);
     std::vector<ThreadBinLists> lists(1);
-    binTriangles(grid, tris.data(), 0, uint32_t(tris.size()), lists[0], facing);
+    std::vector<SetupTriangle> records;
+    std::vector<PixelFragment> pixels;
+    for (const SetupTriangle& t : tris) {
+        PixelFragment f[kMaxPixelFragments];
+        const int n = fragments ? pixelFragmentsOf(t, f) : -1;
+        if (n < 0)
+            records.push_back(t);
+        else
+            pixels.insert(pixels.end(), f, f + n);
+    }
+    binTriangles(grid, records.data(), 0, uint32_t(records.size()), lists[0], facing);
+    binFragments(grid, pixels.data(), uint32_t(pixels.size()), lists[0]);
     mergeBinLists(grid, lists);
     VisibilityBuffer vb;
     vb.resize(width, height);
