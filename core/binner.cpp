@@ -42,6 +42,7 @@ void ThreadBinLists::clear() {
         lists[bin].clear();
         deferred[bin].clear();
         fragments[bin].clear();
+        isTouched[bin] = 0;
     }
     touched.clear();
 }
@@ -50,8 +51,9 @@ namespace {
 
 // A bin is touched when its first entry of any kind arrives.
 inline void touch(ThreadBinLists& lists, uint32_t bin) {
-    if (lists.lists[bin].empty() && lists.deferred[bin].empty() && lists.fragments[bin].empty())
-        lists.touched.push_back(bin);
+    if (lists.isTouched[bin]) return;
+    lists.isTouched[bin] = 1;
+    lists.touched.push_back(bin);
 }
 
 // binTriangles' loop; kSplit: a facing table sends back faces to the deferred lists (a
@@ -81,6 +83,7 @@ void fitGrid(const BinGrid& grid, ThreadBinLists& lists) {
     lists.lists.assign(grid.binCount(), {});
     lists.deferred.assign(grid.binCount(), {});
     lists.fragments.assign(grid.binCount(), {});
+    lists.isTouched.assign(grid.binCount(), 0);
     lists.touched.clear();
 }
 

@@ -48,6 +48,7 @@ struct ThreadBinLists {
     std::vector<std::vector<const SetupTriangle*>> lists, deferred;
     std::vector<std::vector<PixelFragment>> fragments;
     std::vector<uint32_t> touched;
+    std::vector<uint8_t> isTouched;  // per bin: in `touched` (one byte to test, not three lists)
 
     /// Empties the touched lists (keeping their capacity) and `touched`.
     void clear();
