@@ -6,8 +6,10 @@
 // `Raster/<isa>/hidden-<class>/{in-order,deferred}`: the same set behind one triangle that
 // covers the bin nearer than all of it, drawn after it in order or from the deferred list
 // (what double-sided back faces get, raster.h), side by side: what the deferred pass's
-// skips save. Counters: bin pixels, covered fragments and triangles per second. Benches
-// never assert.
+// skips save. `Raster/<isa>/<class>-fragments` for the tiny and small sets: their triangles
+// of one or two centres as pixel fragments (front_end.h), the rest records, beside
+// `Raster/<isa>/<class>`: what the fragments save raster. Counters: bin pixels, covered
+// fragments and triangles per second. Benches never assert.
 #include <string>
 #include <vector>
 
@@ -36,6 +38,7 @@ size_t trianglesFor(const tb::TriangleClass& cls) {
 // One bin's worth of input for a class, shared by every ISA so they rasterize the same set.
 struct BinInput {
     std::vector<tessera::SetupTriangle> tris;
+    std::vector<tessera::PixelFragment> pixels;  // the -fragments inputs only
     tessera::BinGrid grid;
     double fragments = 0;  // covered pixel centres, summed over triangles (before depth)
 };
@@ -84,6 +87,30 @@ void fillHiddenInput(BinInput& in, const tb::TriangleClass& cls, int binSize, bo
     }
 }
 
+// The class's set with each triangle that pixelFragmentsOf resolves binned as its fragments.
+void fillFragmentInput(BinInput& in, const tb::TriangleClass& cls, int binSize) {
+    in.tris = tb::setupAll(tb::makeClipTriangles(cls, trianglesFor(cls), binSize, binSize,
+                                                 {0, 0, binSize, binSize}, binSize),
+                           binSize, binSize);
+    in.grid.reset(binSize, binSize, binSize);
+    for (const tessera::SetupTriangle& t : in.tris) {
+        tessera::PixelFragment f[tessera::kMaxPixelFragments];
+        const int n = tessera::pixelFragmentsOf(t, f);
+        if (n >= 0) {
+            in.pixels.insert(in.pixels.end(), f, f + n);
+            in.fragments += n;
+            continue;
+        }
+        in.grid.lists[0].push_back(&t);
+        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
+            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
+                const int64_t px = tessera::pixelCentreFx(x), py = tessera::pixelCentreFx(y);
+                if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) >= 0) in.fragments += 1;
+            }
+    }
+    in.grid.fragments[0].push_back({in.pixels.data(), uint32_t(in.pixels.size())});
+}
+
 void benchRaster(benchmark::State& state, const tessera::KernelTable& kernels, const BinInput& in) {
     tessera::VisibilityBuffer vb;
     vb.resize(in.grid.width, in.grid.height);
@@ -123,6 +150,9 @@ int main(int argc, char** argv) {
     for (const tb::TriangleClass* cls : {&tb::kTiny, &tb::kSmall, &tb::kMedium})
         for (const bool deferred : {false, true}) hidden.push_back({cls, deferred, BinInput{}});
     for (Hidden& h : hidden) fillHiddenInput(h.in, *h.cls, binSize, h.deferred);
+    std::vector<std::pair<const tb::TriangleClass*, BinInput>> asFragments;
+    for (const tb::TriangleClass* cls : {&tb::kTiny, &tb::kSmall}) asFragments.emplace_back(cls, BinInput{});
+    for (auto& [cls, in] : asFragments) fillFragmentInput(in, *cls, binSize);
 
     // Registered at run time: the ISA list is a fact of this CPU and build.
     for (tessera::Isa isa : tb::runnableIsas()) {
@@ -131,6 +161,13 @@ int main(int argc, char** argv) {
             const BinInput* input = &in;
             auto* b = benchmark::RegisterBenchmark(
                 (std::string("Raster/") + tessera::isaName(isa) + "/" + cls->name).c_str(),
+                [&kernels, input](benchmark::State& s) { benchRaster(s, kernels, *input); });
+            tb::applyTiming(b->Unit(benchmark::kMicrosecond), options);
+        }
+        for (const auto& [cls, in] : asFragments) {
+            const BinInput* input = &in;
+            auto* b = benchmark::RegisterBenchmark(
+                (std::string("Raster/") + tessera::isaName(isa) + "/" + cls->name + "-fragments").c_str(),
                 [&kernels, input](benchmark::State& s) { benchRaster(s, kernels, *input); });
             tb::applyTiming(b->Unit(benchmark::kMicrosecond), options);
         }

@@ -170,6 +170,7 @@ void benchFrontEnd(benchmark::State& state, long triangles) {
     state.counters["tris"] = tb::rate(state, double(stats.trianglesIn));
     state.counters["setup"] = tb::rate(state, double(stats.setupTriangles));
     state.counters["bin_entries"] = tb::rate(state, double(stats.binEntries));
+    state.counters["fragments"] = tb::rate(state, double(stats.pixelFragments));
 }
 
 }  // namespace

@@ -457,18 +457,62 @@ TESSERA_FORCEINLINE uint32_t coveredLanes(const uint32_t* inst) {
     }
 }
 
+// True when every covered lane of the run (`bits`, the first `first`) shows one triangle:
+// a big triangle's interior, whose rows are fetched once, or not at all when they are the
+// triangle being shaded. (Deduplicated lane by lane, such runs cost the prefetches a third
+// of the shading instructions on the Box scene: callgrind.)
+template <int kCount>
+TESSERA_FORCEINLINE bool oneTriangleRun(const uint32_t* inst, const uint32_t* prim, uint32_t bits, int first) {
+    const uint32_t fi = inst[first], fp = prim[first];
+    if constexpr (kCount == kLanes) {
+        const vmaskx covered = vintx::loadu(reinterpret_cast<const int32_t*>(inst)) != vintx(-1);
+        const vintx i = vintx::loadu(reinterpret_cast<const int32_t*>(inst));
+        const vintx p = vintx::loadu(reinterpret_cast<const int32_t*>(prim));
+        return all(select(covered, i, vintx(int32_t(fi))) == vintx(int32_t(fi))) &&
+               all(select(covered, p, vintx(int32_t(fp))) == vintx(int32_t(fp)));
+    } else {
+        bool same = true;
+        for (int l = 0; l < kCount; ++l) same &= !((bits >> l) & 1u) || (inst[l] == fi && prim[l] == fp);
+        return same;
+    }
+}
+
+// True when no covered lane of the run shows another triangle than (hotInst, hotPrim), the
+// one being shaded: then nothing of the run needs fetching. Tested first, in a few vector
+// operations, because it is the common case of big triangles.
+template <int kCount>
+TESSERA_FORCEINLINE bool runIsHot(const uint32_t* inst, const uint32_t* prim, uint32_t hotInst, uint32_t hotPrim) {
+    if constexpr (kCount == kLanes) {
+        const vintx i = vintx::loadu(reinterpret_cast<const int32_t*>(inst));
+        const vintx p = vintx::loadu(reinterpret_cast<const int32_t*>(prim));
+        return none((i != vintx(-1)) & ((i != vintx(int32_t(hotInst))) | (p != vintx(int32_t(hotPrim)))));
+    } else {
+        bool hot = true;
+        for (int l = 0; l < kCount; ++l) hot &= inst[l] == kNoId || (inst[l] == hotInst && prim[l] == hotPrim);
+        return hot;
+    }
+}
+
 // Prefetches the index triples of the kCount pixels at inst/prim (VB or scratch entries),
 // once per run of equal primitives, through the first covered lane's draw (a lane of
-// another draw costs a useless fetch, nothing more).
+// another draw costs a useless fetch, nothing more); nothing for a run of the triangle
+// (hotInst, hotPrim) being shaded.
 template <int kCount>
-TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
+TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim,
+                                         uint32_t hotInst, uint32_t hotPrim) {
     uint32_t bits = coveredLanes<kCount>(inst);
     if (bits == 0) return;
-    const uint32_t first = inst[__builtin_ctz(bits)];
+    const int firstLane = __builtin_ctz(bits);
+    const uint32_t first = inst[firstLane];
     if (first >= f.instanceCount || f.drawOfInstance[first] == kNoId) return;
     // Addresses as integers: a lane of another draw may point past the array, which is
     // harmless for a prefetch but not for pointer arithmetic.
     const uintptr_t indices = reinterpret_cast<uintptr_t>(f.indices + f.draws[f.drawOfInstance[first]].indexBase);
+    if (oneTriangleRun<kCount>(inst, prim, bits, firstLane)) {
+        if (first != hotInst || prim[firstLane] != hotPrim)
+            __builtin_prefetch(reinterpret_cast<const void*>(indices + uintptr_t(prim[firstLane]) * 3 * sizeof(uint32_t)));
+        return;
+    }
     uint32_t last = kNoId;
     for (; bits != 0; bits &= bits - 1) {
         const uint32_t p = prim[__builtin_ctz(bits)];
@@ -478,28 +522,44 @@ TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* in
     }
 }
 
-// Prefetches the vertex rows (clip, and normals where the frame has them) of the kCount
-// pixels at inst/prim, whose index triples prefetchIndices fetched a group earlier. Those
-// are real loads, so each lane goes through its own draw, and a lane whose ids are out of
-// range (never so in a VB the renderer wrote) is skipped.
+// The clip and (kNormals, where the draw has them) normal rows of triangle (inst, prim),
+// which must be in range: its index triple is read, not prefetched.
+template <bool kNormals>
+TESSERA_FORCEINLINE void prefetchTriangleRows(const ShadeFrame& f, uint32_t inst, uint32_t prim) {
+    if (inst >= f.instanceCount || f.drawOfInstance[inst] == kNoId) return;
+    const ShadeDraw& d = f.draws[f.drawOfInstance[inst]];
+    if (prim >= d.triangleCount) return;
+    const uint32_t* tri = f.indices + d.indexBase + size_t(prim) * 3;
+    for (int k = 0; k < 3; ++k) {
+        const size_t v = size_t(d.vertexBase) + tri[k];
+        __builtin_prefetch(f.clip + 4 * v);
+        if constexpr (kNormals)
+            if (d.flags & kDrawHasNormals) __builtin_prefetch(f.normal + 3 * v);
+    }
+}
+
+// Prefetches the vertex rows of the kCount pixels at inst/prim, whose index triples
+// prefetchIndices fetched a group earlier. Those are real loads, so each lane goes through
+// its own draw, and a lane whose ids are out of range (never so in a VB the renderer
+// wrote) is skipped; nothing for a run of the triangle being shaded.
 template <int kCount, bool kNormals>
-TESSERA_FORCEINLINE void prefetchVertices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
+TESSERA_FORCEINLINE void prefetchVertices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim,
+                                          uint32_t hotInst, uint32_t hotPrim) {
+    uint32_t bits = coveredLanes<kCount>(inst);
+    if (bits == 0) return;
+    const int firstLane = __builtin_ctz(bits);
+    if (oneTriangleRun<kCount>(inst, prim, bits, firstLane)) {
+        if (inst[firstLane] != hotInst || prim[firstLane] != hotPrim)
+            prefetchTriangleRows<kNormals>(f, inst[firstLane], prim[firstLane]);
+        return;
+    }
     uint32_t lastInst = kNoId, lastPrim = kNoId;
-    for (uint32_t bits = coveredLanes<kCount>(inst); bits != 0; bits &= bits - 1) {
+    for (; bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
         if (inst[l] == lastInst && prim[l] == lastPrim) continue;
         lastInst = inst[l];
         lastPrim = prim[l];
-        if (lastInst >= f.instanceCount || f.drawOfInstance[lastInst] == kNoId) continue;
-        const ShadeDraw& d = f.draws[f.drawOfInstance[lastInst]];
-        if (lastPrim >= d.triangleCount) continue;
-        const uint32_t* tri = f.indices + d.indexBase + size_t(lastPrim) * 3;
-        for (int k = 0; k < 3; ++k) {
-            const size_t v = size_t(d.vertexBase) + tri[k];
-            __builtin_prefetch(f.clip + 4 * v);
-            if constexpr (kNormals)
-                if (d.flags & kDrawHasNormals) __builtin_prefetch(f.normal + 3 * v);
-        }
+        prefetchTriangleRows<kNormals>(f, lastInst, lastPrim);
     }
 }
 
@@ -560,14 +620,17 @@ void shadeBinT(const ShadeBinJob& job) {
                 const int dx = x0 - job.x0 + ahead * kLanes + c;
                 return tiled ? tileRunIndex(rowBase, dx) : row + size_t(ahead * kLanes + c);
             };
+            const uint32_t hotInst = uint32_t(lastInst), hotPrim = uint32_t(lastPrim);
             for (int c = 0; c < kLanes; c += kTileRun) {
                 if (x0 + 2 * kLanes + c + kTileRun <= job.x1) {
                     const size_t src = aheadRun(2, c);
-                    prefetchIndices<kTileRun>(f, aheadInst + src, aheadPrim + src);
+                    if (!runIsHot<kTileRun>(aheadInst + src, aheadPrim + src, hotInst, hotPrim))
+                        prefetchIndices<kTileRun>(f, aheadInst + src, aheadPrim + src, hotInst, hotPrim);
                 }
                 if (x0 + kLanes + c + kTileRun <= job.x1) {
                     const size_t src = aheadRun(1, c);
-                    prefetchVertices<kTileRun, kNormals>(f, aheadInst + src, aheadPrim + src);
+                    if (!runIsHot<kTileRun>(aheadInst + src, aheadPrim + src, hotInst, hotPrim))
+                        prefetchVertices<kTileRun, kNormals>(f, aheadInst + src, aheadPrim + src, hotInst, hotPrim);
                 }
             }
             const bool full = n == kLanes;
