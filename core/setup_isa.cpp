@@ -128,18 +128,27 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     const vmaskx back = ~degenerate & (job.mirrored ? ccw : ~ccw);
     const vmaskx culled = job.cullBackFaces ? back : vmaskx(false);
 
-    const BoxLanes box = centreBox(x, y, job.width, job.height);
-    const vintx bx0 = box.x0, by0 = box.y0, bx1 = box.x1, by1 = box.y1;
-    const vmaskx empty = (bx1 <= bx0) | (by1 <= by0);
-    const vintx boxPixels = (bx1 - bx0) * (by1 - by0);  // < 2^15 within range
-    const vmaskx small = ~empty & (boxPixels <= vintx(int32_t(kSmallBoxPixels)));
-
     // The lanes that reach setup in the scalar front end's order: not rejected by stage 2,
     // snappable, in range, not degenerate or culled, and needing no clipping.
     const vmaskx early = repeated | outside | refused;
     const vmaskx scalar = ~early & (unsnappable | ~inRange);
     const vmaskx faced = ~early & ~scalar;  // facing decided here
     const vmaskx toSetup = faced & ~degenerate & ~culled & ~clip;
+    const vmaskx toScalar = scalar | (faced & ~degenerate & ~culled & clip);
+    // The counted drops. The masks are disjoint but for the refused lanes, which a
+    // repeated vertex or a trivial reject (stage 2's earlier rules) turn into uncounted drops.
+    SetupClassifyResult& r = *job.result;
+    r.refused += uint32_t(popcount(valid & refused & ~repeated & ~outside));
+    r.culledBack += uint32_t(popcount(valid & faced & ~degenerate & culled));
+    // A group with nothing to set up or hand on (a run of back faces, most often) is done:
+    // what follows would only find that.
+    if (none(valid & (toSetup | toScalar))) return;
+
+    const BoxLanes box = centreBox(x, y, job.width, job.height);
+    const vintx bx0 = box.x0, by0 = box.y0, bx1 = box.x1, by1 = box.y1;
+    const vmaskx empty = (bx1 <= bx0) | (by1 <= by0);
+    const vintx boxPixels = (bx1 - bx0) * (by1 - by0);  // < 2^15 within range
+    const vmaskx small = ~empty & (boxPixels <= vintx(int32_t(kSmallBoxPixels)));
 
     // Clockwise order, as setup orders the edges: swap 1 and 2 where the area is negative.
     const vintx x1 = select(ccw, x[2], x[1]), y1 = select(ccw, y[2], y[1]);
@@ -166,13 +175,9 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
         py = select(wrap, py + vintx(kSubpixelScale), py);
     }
 
-    // The survivors in lane order; the counted drops. The masks are disjoint but for the
-    // refused lanes, which a repeated vertex or a trivial reject (stage 2's earlier rules)
-    // turn into uncounted drops.
-    const vmaskx toScalar = scalar | (faced & ~degenerate & ~culled & clip);
+    // The survivors in lane order, and the drops for want of a covered centre.
     const vmaskx keep = valid & (toScalar | (toSetup & ~empty & ~(walk & ~covered)));
     const uint32_t scalarBits = movemask(toScalar);
-    SetupClassifyResult& r = *job.result;
     const uint32_t keepBits = movemask(keep);
     for (uint32_t bits = keepBits; bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
@@ -186,8 +191,6 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
             for (int k = 0; k < 3; ++k) __builtin_prefetch(job.clip + 4 * size_t(uint32_t(vertex[k][l])));
         }
     }
-    r.refused += uint32_t(popcount(valid & refused & ~repeated & ~outside));
-    r.culledBack += uint32_t(popcount(valid & faced & ~degenerate & culled));
     r.noCentre += uint32_t(popcount(valid & walk & ~covered));
 }
 
