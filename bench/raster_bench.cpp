@@ -43,6 +43,17 @@ struct BinInput {
     double fragments = 0;  // covered pixel centres, summed over triangles (before depth)
 };
 
+// The pixel centres `t` covers (before depth).
+double coveredCentres(const tessera::SetupTriangle& t) {
+    double n = 0;
+    for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
+        for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
+            const int64_t px = tessera::pixelCentreFx(x), py = tessera::pixelCentreFx(y);
+            if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) >= 0) n += 1;
+        }
+    return n;
+}
+
 // Fills `in` in place: its grid points into its own triangles, so it must not move after.
 void fillBinInput(BinInput& in, const tb::TriangleClass& cls, int binSize) {
     // The window is the bin itself: boxes are clipped to it exactly as the viewport and
@@ -53,11 +64,7 @@ void fillBinInput(BinInput& in, const tb::TriangleClass& cls, int binSize) {
     in.grid.reset(binSize, binSize, binSize);
     for (const tessera::SetupTriangle& t : in.tris) {
         in.grid.lists[0].push_back(&t);
-        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
-            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
-                const int64_t px = tessera::pixelCentreFx(x), py = tessera::pixelCentreFx(y);
-                if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) >= 0) in.fragments += 1;
-            }
+        in.fragments += coveredCentres(t);
     }
 }
 
@@ -79,11 +86,7 @@ void fillHiddenInput(BinInput& in, const tb::TriangleClass& cls, int binSize, bo
     for (size_t i = 0; i + 1 < in.tris.size(); ++i) {
         const tessera::SetupTriangle& t = in.tris[i];
         (deferred ? in.grid.deferred[0] : in.grid.lists[0]).push_back(&t);
-        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
-            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
-                const int64_t px = tessera::pixelCentreFx(x), py = tessera::pixelCentreFx(y);
-                if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) >= 0) in.fragments += 1;
-            }
+        in.fragments += coveredCentres(t);
     }
 }
 
@@ -102,11 +105,7 @@ void fillFragmentInput(BinInput& in, const tb::TriangleClass& cls, int binSize) 
             continue;
         }
         in.grid.lists[0].push_back(&t);
-        for (int y = t.bbox.y0; y < t.bbox.y1; ++y)
-            for (int x = t.bbox.x0; x < t.bbox.x1; ++x) {
-                const int64_t px = tessera::pixelCentreFx(x), py = tessera::pixelCentreFx(y);
-                if ((t.edge[0].at(px, py) | t.edge[1].at(px, py) | t.edge[2].at(px, py)) >= 0) in.fragments += 1;
-            }
+        in.fragments += coveredCentres(t);
     }
     in.grid.fragments[0].push_back({in.pixels.data(), uint32_t(in.pixels.size())});
 }

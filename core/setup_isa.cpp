@@ -66,6 +66,28 @@ TESSERA_FORCEINLINE BoxLanes centreBox(const vintx x[3], const vintx y[3], int w
             min(((maxY - vintx(kSubpixelScale / 2)) >> kSubpixelBits) + vintx(1), vintx(height))};
 }
 
+// The centres of each lane's box, row-major, one per step (mayCoverACentre's order), and
+// whether the lane's triangle covers the current one: the walk of the small boxes that the
+// classifier and the records kernel make.
+struct CentreWalk {
+    vintx px, py, rowStartFx, rowEndFx;
+    explicit CentreWalk(const BoxLanes& box)
+        : px((box.x0 << kSubpixelBits) + vintx(kSubpixelScale / 2)),
+          py((box.y0 << kSubpixelBits) + vintx(kSubpixelScale / 2)),
+          rowStartFx(px),
+          rowEndFx(box.x1 << kSubpixelBits) {}
+    // Inside means no edge value is negative: OR keeps any sign bit.
+    vmaskx covers(const EdgeLanes& e0, const EdgeLanes& e1, const EdgeLanes& e2) const {
+        return (edgeAt(e0, px, py) | edgeAt(e1, px, py) | edgeAt(e2, px, py)) >= vintx(zero);
+    }
+    void next() {
+        px = px + vintx(kSubpixelScale);
+        const vmaskx wrap = px > rowEndFx;
+        px = select(wrap, rowStartFx, px);
+        py = select(wrap, py + vintx(kSubpixelScale), py);
+    }
+};
+
 TESSERA_FORCEINLINE vmaskx anyBit(vintx v, uint32_t bits) { return (v & vintx(int32_t(bits))) != vintx(zero); }
 
 // An edge between two vertices beyond the exactness limit that may cross the view: both
@@ -157,22 +179,14 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     const EdgeLanes e1 = makeEdge(x1, y1, x2, y2);
     const EdgeLanes e2 = makeEdge(x2, y2, x[0], y[0]);
 
-    // Walk the small boxes centre by centre, row-major, as mayCoverACentre does.
+    // Walk the small boxes centre by centre until one is covered.
     vmaskx covered(false);
-    vintx px = (bx0 << kSubpixelBits) + vintx(kSubpixelScale / 2);
-    vintx py = (by0 << kSubpixelBits) + vintx(kSubpixelScale / 2);
-    const vintx rowStartFx = px, rowEndFx = bx1 << kSubpixelBits;
     const vmaskx walk = toSetup & small;
-    for (int32_t i = 0; i < int32_t(kSmallBoxPixels); ++i) {
+    CentreWalk centre(box);
+    for (int32_t i = 0; i < int32_t(kSmallBoxPixels); ++i, centre.next()) {
         const vmaskx live = walk & ~covered & (vintx(i) < boxPixels);
         if (none(live)) break;
-        // Inside means no edge value is negative: OR keeps any sign bit.
-        const vintx e = edgeAt(e0, px, py) | edgeAt(e1, px, py) | edgeAt(e2, px, py);
-        covered |= live & (e >= vintx(zero));
-        px = px + vintx(kSubpixelScale);
-        const vmaskx wrap = px > rowEndFx;
-        px = select(wrap, rowStartFx, px);
-        py = select(wrap, py + vintx(kSubpixelScale), py);
+        covered |= live & centre.covers(e0, e1, e2);
     }
 
     // The survivors in lane order, and the drops for want of a covered centre.
@@ -309,8 +323,9 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     storeu(plane[4], max(key[2], max(key[1], key[0])));
 
     // Pixel fragments: the lanes whose small box has at most two covered centres (none is
-    // possible only for triangles the classifier would have dropped), found by its walk, and their keys by depthKeyAt's steps in its order (tile base, x step, y step,
-    // clamp; tiles at multiples of kTileSize).
+    // possible only for triangles the classifier would have dropped), found by its walk,
+    // and their keys by depthKeyAt's steps in its order (tile base, x step, y step, clamp;
+    // tiles at multiples of kTileSize).
     uint32_t fragmentBits = 0;
     alignas(64) int32_t fragmentX[kMaxPixelFragments][kLanes], fragmentY[kMaxPixelFragments][kLanes];
     alignas(64) int32_t fragmentCount[kLanes];
@@ -323,26 +338,19 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
         const vmaskx inRange = (srl(spanX, kSpanBits) | srl(spanY, kSpanBits)) == vintx(zero);
         const vintx boxPixels = (centres.x1 - centres.x0) * (centres.y1 - centres.y0);
         const vmaskx walk = ok & inRange & (boxPixels <= vintx(int32_t(kSmallBoxPixels)));
-        vintx px = (centres.x0 << kSubpixelBits) + vintx(kSubpixelScale / 2);
-        vintx py = (centres.y0 << kSubpixelBits) + vintx(kSubpixelScale / 2);
-        const vintx rowStartFx = px, rowEndFx = centres.x1 << kSubpixelBits;
         vintx count(zero), hitX[kMaxPixelFragments], hitY[kMaxPixelFragments];
         for (int j = 0; j < kMaxPixelFragments; ++j) hitX[j] = hitY[j] = vintx(zero);
-        for (int32_t i = 0; i < int32_t(kSmallBoxPixels); ++i) {
+        CentreWalk centre(centres);
+        for (int32_t i = 0; i < int32_t(kSmallBoxPixels); ++i, centre.next()) {
             const vmaskx live = walk & (vintx(i) < boxPixels) & (count <= vintx(kMaxPixelFragments));
             if (none(live)) break;
-            const vintx e = edgeAt(edges[0], px, py) | edgeAt(edges[1], px, py) | edgeAt(edges[2], px, py);
-            const vmaskx inside = live & (e >= vintx(zero));
+            const vmaskx inside = live & centre.covers(edges[0], edges[1], edges[2]);
             for (int j = 0; j < kMaxPixelFragments; ++j) {
                 const vmaskx slot = inside & (count == vintx(j));
-                hitX[j] = select(slot, px, hitX[j]);
-                hitY[j] = select(slot, py, hitY[j]);
+                hitX[j] = select(slot, centre.px, hitX[j]);
+                hitY[j] = select(slot, centre.py, hitY[j]);
             }
             count = select(inside, count + vintx(1), count);
-            px = px + vintx(kSubpixelScale);
-            const vmaskx wrap = px > rowEndFx;
-            px = select(wrap, rowStartFx, px);
-            py = select(wrap, py + vintx(kSubpixelScale), py);
         }
         const vmaskx asFragments = walk & (count <= vintx(kMaxPixelFragments));
         fragmentBits = movemask(asFragments);

@@ -457,49 +457,29 @@ TESSERA_FORCEINLINE uint32_t coveredLanes(const uint32_t* inst) {
     }
 }
 
-// True when every covered lane of the run (`bits`, the first `first`) shows one triangle:
-// a big triangle's interior, whose rows are fetched once, or not at all when they are the
-// triangle being shaded. (Deduplicated lane by lane, such runs cost the prefetches a third
-// of the shading instructions on the Box scene: callgrind.)
+// True when no covered lane of the run shows another triangle than (inst, prim): for the
+// triangle being shaded nothing of the run needs fetching, and for any other it is fetched
+// once. Tested first, in a few vector operations, because a big triangle's interior is the
+// common case (deduplicated lane by lane, such runs cost the prefetches a third of the
+// shading instructions on the Box scene: callgrind).
 template <int kCount>
-TESSERA_FORCEINLINE bool oneTriangleRun(const uint32_t* inst, const uint32_t* prim, uint32_t bits, int first) {
-    const uint32_t fi = inst[first], fp = prim[first];
-    if constexpr (kCount == kLanes) {
-        const vmaskx covered = vintx::loadu(reinterpret_cast<const int32_t*>(inst)) != vintx(-1);
-        const vintx i = vintx::loadu(reinterpret_cast<const int32_t*>(inst));
-        const vintx p = vintx::loadu(reinterpret_cast<const int32_t*>(prim));
-        return all(select(covered, i, vintx(int32_t(fi))) == vintx(int32_t(fi))) &&
-               all(select(covered, p, vintx(int32_t(fp))) == vintx(int32_t(fp)));
-    } else {
-        bool same = true;
-        for (int l = 0; l < kCount; ++l) same &= !((bits >> l) & 1u) || (inst[l] == fi && prim[l] == fp);
-        return same;
-    }
-}
-
-// True when no covered lane of the run shows another triangle than (hotInst, hotPrim), the
-// one being shaded: then nothing of the run needs fetching. Tested first, in a few vector
-// operations, because it is the common case of big triangles.
-template <int kCount>
-TESSERA_FORCEINLINE bool runIsHot(const uint32_t* inst, const uint32_t* prim, uint32_t hotInst, uint32_t hotPrim) {
+TESSERA_FORCEINLINE bool runShowsOnly(const uint32_t* inst, const uint32_t* prim, uint32_t i0, uint32_t p0) {
     if constexpr (kCount == kLanes) {
         const vintx i = vintx::loadu(reinterpret_cast<const int32_t*>(inst));
         const vintx p = vintx::loadu(reinterpret_cast<const int32_t*>(prim));
-        return none((i != vintx(-1)) & ((i != vintx(int32_t(hotInst))) | (p != vintx(int32_t(hotPrim)))));
+        return none((i != vintx(-1)) & ((i != vintx(int32_t(i0))) | (p != vintx(int32_t(p0)))));
     } else {
-        bool hot = true;
-        for (int l = 0; l < kCount; ++l) hot &= inst[l] == kNoId || (inst[l] == hotInst && prim[l] == hotPrim);
-        return hot;
+        bool only = true;
+        for (int l = 0; l < kCount; ++l) only &= inst[l] == kNoId || (inst[l] == i0 && prim[l] == p0);
+        return only;
     }
 }
 
 // Prefetches the index triples of the kCount pixels at inst/prim (VB or scratch entries),
 // once per run of equal primitives, through the first covered lane's draw (a lane of
-// another draw costs a useless fetch, nothing more); nothing for a run of the triangle
-// (hotInst, hotPrim) being shaded.
+// another draw costs a useless fetch, nothing more).
 template <int kCount>
-TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim,
-                                         uint32_t hotInst, uint32_t hotPrim) {
+TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
     uint32_t bits = coveredLanes<kCount>(inst);
     if (bits == 0) return;
     const int firstLane = __builtin_ctz(bits);
@@ -508,11 +488,7 @@ TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* in
     // Addresses as integers: a lane of another draw may point past the array, which is
     // harmless for a prefetch but not for pointer arithmetic.
     const uintptr_t indices = reinterpret_cast<uintptr_t>(f.indices + f.draws[f.drawOfInstance[first]].indexBase);
-    if (oneTriangleRun<kCount>(inst, prim, bits, firstLane)) {
-        if (first != hotInst || prim[firstLane] != hotPrim)
-            __builtin_prefetch(reinterpret_cast<const void*>(indices + uintptr_t(prim[firstLane]) * 3 * sizeof(uint32_t)));
-        return;
-    }
+    if (runShowsOnly<kCount>(inst, prim, first, prim[firstLane])) bits = 1u << firstLane;  // one fetch
     uint32_t last = kNoId;
     for (; bits != 0; bits &= bits - 1) {
         const uint32_t p = prim[__builtin_ctz(bits)];
@@ -541,18 +517,13 @@ TESSERA_FORCEINLINE void prefetchTriangleRows(const ShadeFrame& f, uint32_t inst
 // Prefetches the vertex rows of the kCount pixels at inst/prim, whose index triples
 // prefetchIndices fetched a group earlier. Those are real loads, so each lane goes through
 // its own draw, and a lane whose ids are out of range (never so in a VB the renderer
-// wrote) is skipped; nothing for a run of the triangle being shaded.
+// wrote) is skipped.
 template <int kCount, bool kNormals>
-TESSERA_FORCEINLINE void prefetchVertices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim,
-                                          uint32_t hotInst, uint32_t hotPrim) {
+TESSERA_FORCEINLINE void prefetchVertices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
     uint32_t bits = coveredLanes<kCount>(inst);
     if (bits == 0) return;
     const int firstLane = __builtin_ctz(bits);
-    if (oneTriangleRun<kCount>(inst, prim, bits, firstLane)) {
-        if (inst[firstLane] != hotInst || prim[firstLane] != hotPrim)
-            prefetchTriangleRows<kNormals>(f, inst[firstLane], prim[firstLane]);
-        return;
-    }
+    if (runShowsOnly<kCount>(inst, prim, inst[firstLane], prim[firstLane])) bits = 1u << firstLane;  // one fetch
     uint32_t lastInst = kNoId, lastPrim = kNoId;
     for (; bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
@@ -624,13 +595,13 @@ void shadeBinT(const ShadeBinJob& job) {
             for (int c = 0; c < kLanes; c += kTileRun) {
                 if (x0 + 2 * kLanes + c + kTileRun <= job.x1) {
                     const size_t src = aheadRun(2, c);
-                    if (!runIsHot<kTileRun>(aheadInst + src, aheadPrim + src, hotInst, hotPrim))
-                        prefetchIndices<kTileRun>(f, aheadInst + src, aheadPrim + src, hotInst, hotPrim);
+                    if (!runShowsOnly<kTileRun>(aheadInst + src, aheadPrim + src, hotInst, hotPrim))
+                        prefetchIndices<kTileRun>(f, aheadInst + src, aheadPrim + src);
                 }
                 if (x0 + kLanes + c + kTileRun <= job.x1) {
                     const size_t src = aheadRun(1, c);
-                    if (!runIsHot<kTileRun>(aheadInst + src, aheadPrim + src, hotInst, hotPrim))
-                        prefetchVertices<kTileRun, kNormals>(f, aheadInst + src, aheadPrim + src, hotInst, hotPrim);
+                    if (!runShowsOnly<kTileRun>(aheadInst + src, aheadPrim + src, hotInst, hotPrim))
+                        prefetchVertices<kTileRun, kNormals>(f, aheadInst + src, aheadPrim + src);
                 }
             }
             const bool full = n == kLanes;

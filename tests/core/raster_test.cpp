@@ -361,6 +361,22 @@ void expectSameBuffers(const VisibilityBuffer& a, const VisibilityBuffer& b, con
     EXPECT_EQ(std::memcmp(a.depthKey.data(), b.depthKey.data(), a.depthKey.size() * sizeof(double)), 0) << what;
 }
 
+// Cameras at each distance (in bounding radii) from the scene's centre, from directions and
+// image widths that change with each, looking at the centre.
+std::vector<std::pair<double, CameraSetup>> camerasAround(const scene::Scene& s, std::initializer_list<double> radii) {
+    const scene::Bounds b = scene::sceneBounds(s);
+    const glm::dvec3 lo(b.min), hi(b.max), centre = (lo + hi) * 0.5;
+    const double radius = std::max(glm::length(hi - lo) * 0.5, 1e-6);
+    std::vector<std::pair<double, CameraSetup>> out;
+    int i = 0;
+    for (const double d : radii) {
+        const glm::dvec3 dir = glm::normalize(glm::dvec3(0.4 - 0.3 * i, 0.3, 1.0));
+        out.emplace_back(d, test::lookingAt(centre + dir * d * radius, centre, 517 - 100 * i, 301, 1e-3 * radius));
+        ++i;
+    }
+    return out;
+}
+
 // Through the whole renderer: double-sided scenes give the same visibility buffer with the
 // back faces deferred and without, from cameras outside their closed meshes (the back faces
 // hidden), inside them (every visible pixel a back face) and at mid distance, on 1 and 2
@@ -371,14 +387,8 @@ TEST(RasterDeferral, RendererGivesTheSameVisibilityBufferWithAndWithout) {
     scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) +
                                      "/scenes/MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb"));
     for (const scene::Scene& s : scenes) {
-        const scene::Bounds b = scene::sceneBounds(s);
-        const glm::dvec3 lo(b.min), hi(b.max), centre = (lo + hi) * 0.5;
-        const double radius = std::max(glm::length(hi - lo) * 0.5, 1e-6);
         size_t deferred = 0;
-        int i = 0;
-        for (const double d : {0.05, 0.4, 1.3, 3.0}) {
-            const glm::dvec3 dir = glm::normalize(glm::dvec3(0.4 - 0.3 * i, 0.3, 1.0));
-            const CameraSetup camera = test::lookingAt(centre + dir * d * radius, centre, 517 - 100 * i, 301, 1e-3 * radius);
+        for (const auto& [d, camera] : camerasAround(s, {0.05, 0.4, 1.3, 3.0})) {
             const DeferralRun with = rasterizeWith(s, camera, true),
                               without = rasterizeWith(s, camera, false, 0, false);
             const std::string what = s.sourcePath + " at " + std::to_string(d) + " radii";
@@ -389,7 +399,6 @@ TEST(RasterDeferral, RendererGivesTheSameVisibilityBufferWithAndWithout) {
                       without.stats.frontEnd.binEntries)
                 << what;
             deferred += with.stats.frontEnd.deferredEntries;
-            ++i;
         }
         EXPECT_GT(deferred, 0u) << s.sourcePath;
     }
@@ -446,14 +455,8 @@ TEST(RasterFragments, RendererGivesTheSameVisibilityBufferWithAndWithout) {
     scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) +
                                      "/scenes/MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb"));
     for (const scene::Scene& s : scenes) {
-        const scene::Bounds b = scene::sceneBounds(s);
-        const glm::dvec3 lo(b.min), hi(b.max), centre = (lo + hi) * 0.5;
-        const double radius = std::max(glm::length(hi - lo) * 0.5, 1e-6);
         size_t fragments = 0;
-        int i = 0;
-        for (const double d : {0.4, 1.3, 3.0, 9.0}) {
-            const glm::dvec3 dir = glm::normalize(glm::dvec3(0.4 - 0.3 * i, 0.3, 1.0));
-            const CameraSetup camera = test::lookingAt(centre + dir * d * radius, centre, 517 - 100 * i, 301, 1e-3 * radius);
+        for (const auto& [d, camera] : camerasAround(s, {0.4, 1.3, 3.0, 9.0})) {
             const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, true, 0, false);
             const std::string what = s.sourcePath + " at " + std::to_string(d) + " radii";
             expectSameBuffers(with.vb, without.vb, what);
@@ -462,7 +465,6 @@ TEST(RasterFragments, RendererGivesTheSameVisibilityBufferWithAndWithout) {
             EXPECT_EQ(without.stats.frontEnd.pixelFragments, 0u);
             EXPECT_LE(with.stats.frontEnd.setupTriangles, without.stats.frontEnd.setupTriangles) << what;
             fragments += with.stats.frontEnd.pixelFragments;
-            ++i;
         }
         EXPECT_GT(fragments, 100u) << s.sourcePath;
     }

@@ -279,11 +279,8 @@ TEST(SetupRecords, EveryIsaBuildsTheScalarRecordsBitForBit) {
         // Some, not all, are dropped as edge-on.
         EXPECT_GT(triangles.size() - expected.size(), 100u) << perspective;
         EXPECT_GT(expected.size(), triangles.size() / 2) << perspective;
-        // Index rows read as one load (the list's length known) and gathered (unknown); the
-        // last triangle, whose row load would read past the list, takes the gathers either way.
-        for (const size_t indexCount : {size_t(0), indices.size()})
-        for (Isa isa : supportedIsas()) {
-            std::vector<SetupTriangle> got(triangles.size());
+        // The records job over every triangle, written into `out`.
+        const auto recordsJob = [&](size_t indexCount, SetupTriangle* out) {
             SetupRecordsJob job;
             job.indices = indices.data();
             job.indexCount = indexCount;
@@ -295,7 +292,15 @@ TEST(SetupRecords, EveryIsaBuildsTheScalarRecordsBitForBit) {
             job.height = kHeight;
             job.perspective = perspective;
             job.instId = 7;
-            job.out = got.data();
+            job.out = out;
+            return job;
+        };
+        // Index rows read as one load (the list's length known) and gathered (unknown); the
+        // last triangle, whose row load would read past the list, takes the gathers either way.
+        for (const size_t indexCount : {size_t(0), indices.size()})
+        for (Isa isa : supportedIsas()) {
+            std::vector<SetupTriangle> got(triangles.size());
+            const SetupRecordsJob job = recordsJob(indexCount, got.data());
             const uint32_t written = selectKernels(isa).setupRecords(job);
             ASSERT_EQ(written, expected.size()) << isaName(isa) << " perspective " << perspective;
             for (size_t i = 0; i < expected.size(); ++i)
@@ -326,18 +331,7 @@ TEST(SetupRecords, EveryIsaBuildsTheScalarRecordsBitForBit) {
             std::vector<SetupTriangle> got(triangles.size());
             std::vector<PixelFragment> fragments(triangles.size() * kMaxPixelFragments);
             uint32_t fragmentCount = 0;
-            SetupRecordsJob job;
-            job.indices = indices.data();
-            job.indexCount = indices.size();
-            job.triangles = triangles.data();
-            job.count = uint32_t(triangles.size());
-            job.snapped = snapped.data();
-            job.clip = &clip[0].x;
-            job.width = kWidth;
-            job.height = kHeight;
-            job.perspective = perspective;
-            job.instId = 7;
-            job.out = got.data();
+            SetupRecordsJob job = recordsJob(indices.size(), got.data());
             job.fragments = fragments.data();
             job.fragmentCount = &fragmentCount;
             const uint32_t written = selectKernels(isa).setupRecords(job);
