@@ -65,7 +65,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
 
     // Shading reads stage 1's vertex streams in place (FrameGeometry's flat arrays).
     transformVertices(scene_, camera, geometry_, kernels_);
-    if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise);
+    if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise, options_.shadePrefetch);
     local.transformMs = msSince(t0);
 
     const auto t1 = std::chrono::steady_clock::now();

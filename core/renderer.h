@@ -34,6 +34,8 @@ struct RenderOptions {
                                      // floor per tile (raster.h; exact likewise)
     bool pixelFragments = true;      // triangles of one or two pixel centres binned as
                                      // those pixels' fragments (front_end.h; exact likewise)
+    std::optional<bool> shadePrefetch;  // shading fetches rows ahead: forced on or off (else
+                                        // by the streams' size, shade_data.h; exact likewise)
 };
 
 /// Wall-clock milliseconds per stage of the last frame, and counters.

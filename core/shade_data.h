@@ -7,6 +7,7 @@
 // lights as plain records. Plain data: no GLM, no std templates in the POD part.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 namespace tessera {
@@ -99,7 +100,19 @@ struct ShadeFrame {
     bool anyNormals;       // some draw has NORMAL
     bool anyScalarPath;    // some draw is textured (shaded by the scalar reference)
     bool anyDoubleSided;   // some draw is double-sided (needs the facing table)
+    // Fetch the rows of the groups ahead (shade_isa.cpp): worth its instructions only where
+    // the streams outgrow the caches (kShadePrefetchMinBytes).
+    bool prefetch;
 };
+
+/// The size of the streams a frame's shading reads (indices, clip rows and the normal and
+/// colour rows it uses) from which buildShadeData turns prefetching on. Measured on the
+/// 2-core EPYC VM (Zen 3, 512 KiB L2 a core, 32 MiB L3), 2 threads, frames alternating with
+/// and without it in one run: the Stanford bunny (1.8 MB) 1.05-1.09x and procedural spheres
+/// of 100k, 200k and 400k triangles (2.6, 5 and 10 MB) 1.10-1.14x, 1.08-1.11x and
+/// 1.01-1.03x slower with it; the 1M-triangle sphere (26 MB) 0.96-0.97x and the dragon
+/// (23 MB) 0.91-0.92x faster.
+inline constexpr size_t kShadePrefetchMinBytes = size_t(16) << 20;
 
 /// One bin's shading job: VB in, frame targets out, both row-major.
 struct ShadeBinJob {

@@ -92,7 +92,8 @@ bool similarity(const glm::dmat3& m) {
 
 }  // namespace
 
-void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise) {
+void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise,
+                    std::optional<bool> prefetch) {
     const size_t drawCount = scene.draws.size();
     data.draws.resize(drawCount);
     data.materials.clear();
@@ -244,6 +245,9 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     f.anyNormals = anyNormals;
     f.anyScalarPath = !specialise || (allFlags & kDrawScalarPath);
     f.anyDoubleSided = anyDoubleSided;
+    const size_t streamBytes = sizeof(uint32_t) * data.indices.size() +
+                               vertices * sizeof(float) * (4 + (anyNormals ? 3 : 0) + (anyColors ? 4 : 0));
+    f.prefetch = prefetch.value_or(streamBytes >= kShadePrefetchMinBytes);
 }
 
 }  // namespace tessera

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/shade_data.h"
@@ -42,8 +43,9 @@ struct ShadeData {
 /// Fills `data` for this frame. `data.frame` points into `data` and into `geometry` (its
 /// vertex streams, read in place) afterwards: don't copy it, and keep `geometry` alive.
 /// `specialise` = false sets every any* flag (the generic kernel), to measure what the
-/// specialisation saves.
+/// specialisation saves. `prefetch` forces ShadeFrame::prefetch on or off (else it is on
+/// where the streams reach kShadePrefetchMinBytes).
 void buildShadeData(const scene::Scene& scene, const FrameGeometry& geometry, ShadeData& data,
-                    bool specialise = true);
+                    bool specialise = true, std::optional<bool> prefetch = std::nullopt);
 
 }  // namespace tessera

@@ -567,6 +567,9 @@ void shadeBinT(const ShadeBinJob& job) {
     TriangleLanes lastTriangle{};
     int32_t lastInst = -1, lastPrim = -1;
 
+    const bool prefetch = f.prefetch;
+    const int binWidth = job.x1 - job.x0;
+    const bool wholeGroups = binWidth % kLanes == 0;
     for (int y = job.y0; y < job.y1; ++y) {
         // Row y's first pixel in the raster scratch (tile-major, kernels.h tileMajorIndex).
         const size_t rowBase = size_t(tileMajorIndex(0, y - job.y0, job.tilesX));
@@ -582,24 +585,37 @@ void shadeBinT(const ShadeBinJob& job) {
             // vertex rows are cache misses in a chain: two groups ahead fetch the indices,
             // one group ahead (the indices now in cache) the vertex rows they name. On the
             // Stanford dragon this took raster+shade from 11.1 to 9.9 ms (2 threads, avx2,
-            // medians of 5 alternating runs; the indices alone were fetched before).
+            // medians of 5 alternating runs; the indices alone were fetched before). Only
+            // where ShadeFrame::prefetch says the streams outgrow the caches: on smaller
+            // scenes the rows are in cache and this work costs up to 14% (shade_data.h).
+            // Ahead runs past the row's end are the next row's first ones, where the bin's
+            // rows are whole groups: a 64-pixel row is 8 avx2 groups, and stopping at the
+            // row's end left its first two unfetched, a quarter of them (on the dragon,
+            // raster+shade 0.91x, medians of 10 alternating runs).
             // The runs of kTileRun pixels (a tile row at most) `ahead` groups on, by their
-            // index in the scratch or the VB.
+            // index in the scratch or the VB; false past the bin.
             const uint32_t* const aheadInst = tiled ? job.tileInstId : job.instId;
             const uint32_t* const aheadPrim = tiled ? job.tilePrimId : job.primId;
-            auto aheadRun = [&](int ahead, int c) {
-                const int dx = x0 - job.x0 + ahead * kLanes + c;
-                return tiled ? tileRunIndex(rowBase, dx) : row + size_t(ahead * kLanes + c);
+            auto aheadRun = [&](int ahead, int c, size_t& src) {
+                int dx = x0 - job.x0 + ahead * kLanes + c, ahY = y;
+                if (dx + kTileRun > binWidth) {
+                    if (!wholeGroups) return false;
+                    dx -= binWidth;
+                    ++ahY;
+                    if (ahY >= job.y1 || dx + kTileRun > binWidth) return false;
+                }
+                src = tiled ? tileRunIndex(size_t(tileMajorIndex(0, ahY - job.y0, job.tilesX)), dx)
+                            : size_t(ahY) * size_t(f.width) + size_t(job.x0 + dx);
+                return true;
             };
             const uint32_t hotInst = uint32_t(lastInst), hotPrim = uint32_t(lastPrim);
-            for (int c = 0; c < kLanes; c += kTileRun) {
-                if (x0 + 2 * kLanes + c + kTileRun <= job.x1) {
-                    const size_t src = aheadRun(2, c);
+            for (int c = 0; c < kLanes && prefetch; c += kTileRun) {
+                size_t src;
+                if (aheadRun(2, c, src)) {
                     if (!runShowsOnly<kTileRun>(aheadInst + src, aheadPrim + src, hotInst, hotPrim))
                         prefetchIndices<kTileRun>(f, aheadInst + src, aheadPrim + src);
                 }
-                if (x0 + kLanes + c + kTileRun <= job.x1) {
-                    const size_t src = aheadRun(1, c);
+                if (aheadRun(1, c, src)) {
                     if (!runShowsOnly<kTileRun>(aheadInst + src, aheadPrim + src, hotInst, hotPrim))
                         prefetchVertices<kTileRun, kNormals>(f, aheadInst + src, aheadPrim + src);
                 }

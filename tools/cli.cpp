@@ -78,6 +78,12 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--no-cluster-culling") o.render.clusterCulling = false;
         else if (a == "--no-deferred-back-faces") o.render.deferBackFaces = false;
         else if (a == "--no-pixel-fragments") o.render.pixelFragments = false;
+        else if (a == "--shade-prefetch") {
+            const std::string v = value();
+            if (v != "on" && v != "off" && v != "auto")
+                throw UsageError("--shade-prefetch: expected on, off or auto, got '" + v + "'");
+            o.render.shadePrefetch = v == "auto" ? std::nullopt : std::optional<bool>(v == "on");
+        }
         else if (a == "--json") {
             o.json = true;
             if (i + 1 < argc && argv[i + 1][0] != '-') o.jsonPath = argv[++i];

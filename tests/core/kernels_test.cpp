@@ -122,7 +122,7 @@ TEST(Kernels, ShadingFromTheRasterScratchEqualsShadingTheVisibilityBuffer) {
                 const Frame f = renderWith(s, isa, 0, bin, 517, 301);
                 ShadeData data;
                 FrameGeometry g = transformVertices(s, resolveCamera(s, {}, 517, 301), &selectKernels(isa));
-                buildShadeData(s, g, data);
+                buildShadeData(s, g, data, true, /*prefetch=*/true);  // these scenes' default is off
                 FrameTargets t;
                 t.resize(517, 301, true, true);
                 BinGrid grid;
@@ -136,6 +136,43 @@ TEST(Kernels, ShadingFromTheRasterScratchEqualsShadingTheVisibilityBuffer) {
                 EXPECT_TRUE(sameBits(f.targets.normal, t.normal)) << what;
                 EXPECT_TRUE(sameBits(f.targets.albedo, t.albedo)) << what;
             }
+}
+
+// Shading's prefetches (ShadeFrame::prefetch) read ids and index triples of the groups
+// ahead, into the next row of the bin where its rows are whole vectors: forced on and off,
+// every ISA gives the same targets bit for bit, for bins that are whole vectors (8, 64, 136)
+// or, at the right edge of a 517-pixel frame, not. The default follows the streams' size:
+// off for these small scenes, on for a million triangles.
+TEST(Kernels, ShadingPrefetchesChangeNoBit) {
+    const std::vector<scene::Scene> scenes = testScenes();
+    for (const scene::Scene& s : scenes)
+        for (Isa isa : supportedIsas())
+            for (const int bin : {8, 64, 136}) {
+                Frame f[2];
+                for (int on = 0; on < 2; ++on) {
+                    RenderOptions o;
+                    o.isa = isa;
+                    o.binSize = bin;
+                    o.normalLayer = o.albedoLayer = true;
+                    o.shadePrefetch = on == 1;
+                    Renderer(s, o).render(resolveCamera(s, {}, 517, 301), f[on].vb, f[on].targets);
+                }
+                const std::string what = s.sourcePath + " " + isaName(isa) + " bin " + std::to_string(bin);
+                EXPECT_EQ(f[1].vb.primId, f[0].vb.primId) << what;
+                EXPECT_TRUE(sameBits(f[1].targets.rgba, f[0].targets.rgba)) << what;
+                EXPECT_TRUE(sameBits(f[1].targets.z, f[0].targets.z)) << what;
+                EXPECT_TRUE(sameBits(f[1].targets.normal, f[0].targets.normal)) << what;
+                EXPECT_TRUE(sameBits(f[1].targets.albedo, f[0].targets.albedo)) << what;
+            }
+    for (const scene::Scene& s : scenes) {
+        ShadeData data;
+        buildShadeData(s, transformVertices(s, resolveCamera(s, {}, 64, 48)), data);
+        EXPECT_FALSE(data.frame.prefetch) << s.sourcePath;
+    }
+    const scene::Scene big = scene::makeBuiltinScene("sphere:1000000");
+    ShadeData data;
+    buildShadeData(big, transformVertices(big, resolveCamera(big, {}, 64, 48)), data);
+    EXPECT_TRUE(data.frame.prefetch);
 }
 
 // The render and bench commands leave the depth keys out of the visibility buffer
