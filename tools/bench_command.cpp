@@ -3,6 +3,8 @@
 // bench_command.cpp — `tessera bench SCENE...`: frames timed after warm-up, transform
 // through shade with the frame targets in memory (no scene load, no file output); median
 // and min frame ms, per-stage ms, triangles/s, pixels/s, peak memory, ISA, CPU model.
+// `--versus FLAGS` times a second renderer with those options, frame for frame in turn
+// with the first, and reports the median ratio of neighbouring frames (B / A).
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -10,6 +12,8 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
+#include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -35,30 +39,80 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+
+// The frame times of one renderer's timed frames.
+struct Series {
+    std::vector<double> total, transform, frontEnd, rasterShade;
+    void add(const FrameStats& s) {
+        total.push_back(s.totalMs);
+        transform.push_back(s.transformMs);
+        frontEnd.push_back(s.frontEndMs);
+        rasterShade.push_back(s.rasterShadeMs);
+    }
+};
+
+// `--versus FLAGS`: the command's own arguments with FLAGS after them (later flags win), less
+// the --versus pair, parsed as a second set of options: B's render options.
+RenderOptions versusOptions(int argc, char** argv, const CommonOptions& a) {
+    std::vector<std::string> args;
+    for (int i = 0; i < argc; ++i) {
+        if (std::string(argv[i]) == "--versus") {
+            ++i;
+            continue;
+        }
+        args.emplace_back(argv[i]);
+    }
+    std::istringstream flags(a.versus);
+    for (std::string t; flags >> t;) args.push_back(t);
+    std::vector<char*> ptrs;
+    for (std::string& t : args) ptrs.push_back(t.data());
+    const CommonOptions b = parseCommonOptions(int(ptrs.size()), ptrs.data(), 0);
+    if (b.scenes != a.scenes || b.width != a.width || b.height != a.height || !b.versus.empty())
+        throw UsageError("--versus: expected render options only (the scenes, size and camera are A's), got '" +
+                         a.versus + "'");
+    return b.render;
+}
+
 }  // namespace
 
 int benchCommand(int argc, char** argv) {
     CommonOptions o = parseCommonOptions(argc, argv, 0);
     if (o.scenes.empty()) throw UsageError("bench: at least one SCENE");
+    const std::optional<RenderOptions> versus =
+        o.versus.empty() ? std::nullopt : std::optional<RenderOptions>(versusOptions(argc, argv, o));
     nlohmann::json results = nlohmann::json::array();
     const int threads = o.render.threads > 0 ? o.render.threads : int(std::thread::hardware_concurrency());
     for (const std::string& arg : o.scenes) {
         const scene::Scene scene = loadSceneArgument(arg);
         const CameraSetup camera = cameraFor(scene, o);
         Renderer renderer(scene, o.render);
+        std::optional<Renderer> other;
+        if (versus) other.emplace(scene, *versus);
         VisibilityBuffer vb;
         vb.keepDepthKey = false;  // what `render` writes: the targets and the ids
         FrameTargets targets;
-        FrameStats stats;
+        FrameStats stats, otherStats;
         renderer.render(camera, vb, targets, &stats);  // warm-up: allocation, page faults
-        std::vector<double> total, transform, frontEnd, rasterShade;
+        if (other) other->render(camera, vb, targets, &otherStats);
+        // With --versus, A's and B's frames alternate (ABBA, so neither always goes first) in
+        // the same targets: a shared, noisy machine slows both alike, and the ratio of each
+        // pair of neighbouring frames cancels what a run-to-run comparison cannot.
+        Series a, b;
+        std::vector<double> ratios;
         for (int f = 0; f < o.frames; ++f) {
+            if (other && f % 2 == 1) other->render(camera, vb, targets, &otherStats);
             renderer.render(camera, vb, targets, &stats);
-            total.push_back(stats.totalMs);
-            transform.push_back(stats.transformMs);
-            frontEnd.push_back(stats.frontEndMs);
-            rasterShade.push_back(stats.rasterShadeMs);
+            if (other && f % 2 == 0) other->render(camera, vb, targets, &otherStats);
+            a.add(stats);
+            if (other) {
+                b.add(otherStats);
+                ratios.push_back(otherStats.totalMs / stats.totalMs);
+            }
         }
+        const std::vector<double>& total = a.total;
+        const std::vector<double>& transform = a.transform;
+        const std::vector<double>& frontEnd = a.frontEnd;
+        const std::vector<double>& rasterShade = a.rasterShade;
         const double med = median(total);
         const double tris = double(scene.triangleCount());
         const double pixels = double(camera.width) * camera.height;
@@ -86,13 +140,31 @@ int benchCommand(int argc, char** argv) {
             {"cpu", cpuModelName()},
             {"camera", cameraToFlags(camera)},
         };
+        if (other)
+            r["versus"] = {
+                {"flags", o.versus},
+                {"frame_ms_median", median(b.total)},
+                {"stage_ms_median",
+                 {{"transform", median(b.transform)},
+                  {"front_end", median(b.frontEnd)},
+                  {"raster_shade", median(b.rasterShade)}}},
+                {"ratio_median", median(ratios)},  // B / A, frame by frame
+                {"isa", isaName(other->isa())},
+            };
         results.push_back(r);
-        if (!o.quiet)
+        if (!o.quiet) {
             std::cout << std::left << std::setw(40) << arg << std::right << std::fixed << std::setprecision(2)
                       << " median " << med << " ms  min " << r["frame_ms_min"].get<double>() << " ms  ("
                       << "transform " << median(transform) << ", front end " << median(frontEnd)
                       << ", raster+shade " << median(rasterShade) << ")  " << threads << " threads, "
                       << isaName(renderer.isa()) << "\n";
+            if (other)
+                std::cout << std::left << std::setw(40) << ("  versus " + o.versus) << std::right
+                          << " median " << median(b.total) << " ms  (transform " << median(b.transform)
+                          << ", front end " << median(b.frontEnd) << ", raster+shade " << median(b.rasterShade)
+                          << ")  B/A " << std::setprecision(3) << median(ratios) << " (median of " << ratios.size()
+                          << " frame pairs)\n";
+        }
     }
     if (!o.jsonPath.empty()) {
         std::ofstream out(o.jsonPath);

@@ -34,6 +34,7 @@ struct CommonOptions {
     bool json = false;                   // --json
     std::string jsonPath;                // --json OUT (bench)
     int frames = 10;                     // --frames N (bench)
+    std::string versus;                  // --versus "FLAGS" (bench): B's render options
     bool quiet = false;
 };
 

@@ -22,6 +22,7 @@ const char* kUsage =
     "  bench    SCENE... [--frames N] [--threads N] [--json OUT] [camera flags]\n"
     "           [--no-cluster-culling] [--no-deferred-back-faces] [--no-pixel-fragments]\n"
     "           [--generic-shading] [--shade-prefetch on|off|auto]\n"
+    "           [--versus \"FLAGS\"]  (frames in turn with FLAGS' options: the B/A ratio)\n"
     "           (render too: to measure what each saves)\n"
     "SCENE is a .gltf/.glb file or builtin:NAME (demo, cube, sphere:N, heightfield:N, fan:N, grid:N).\n"
     "camera flags: --eye x,y,z --target x,y,z --up x,y,z --yfov DEG --znear N --zfar F\n"

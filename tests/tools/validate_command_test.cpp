@@ -154,3 +154,29 @@ TEST_F(ValidateCommand, BenchReportsTheIsaItRanAndTheFrontEndCounters) {
     EXPECT_LT(j["setup_triangles"].get<uint64_t>(), 10000u);
     std::filesystem::remove(json);
 }
+
+// `bench --versus FLAGS` times a second renderer with FLAGS' options in turn with the first:
+// its own medians and the B/A ratio under "versus", its options its own (here another ISA
+// and no pixel fragments, which the counters of A still show); anything but render options
+// in FLAGS is a usage error.
+TEST_F(ValidateCommand, BenchVersusTimesTheSecondOptionsInTurn) {
+    const std::string json = tempPath("versus.json");
+    const Result r = runTessera("bench builtin:sphere:20000 --width 160 --height 90 --frames 4 --threads 2 "
+                                "--isa sse41 -q --versus '--isa scalar --no-pixel-fragments' --json '" + json + "'");
+    ASSERT_EQ(r.exitCode, 0) << r.out;
+    std::ifstream in(json);
+    const nlohmann::json all = nlohmann::json::parse(in);
+    ASSERT_EQ(all.size(), 1u);
+    const nlohmann::json& j = all[0];
+    EXPECT_EQ(j["isa"], "sse41");
+    EXPECT_GT(j["pixel_fragments"].get<uint64_t>(), 0u);
+    ASSERT_TRUE(j.contains("versus")) << j.dump();
+    const nlohmann::json& v = j["versus"];
+    EXPECT_EQ(v["flags"], "--isa scalar --no-pixel-fragments");
+    EXPECT_EQ(v["isa"], "scalar");
+    EXPECT_GT(v["frame_ms_median"].get<double>(), 0.0);
+    EXPECT_GT(v["ratio_median"].get<double>(), 0.0);
+    std::filesystem::remove(json);
+    EXPECT_EQ(runTessera("bench builtin:cube --versus '--width 5' 2>/dev/null").exitCode, 2);
+    EXPECT_EQ(runTessera("bench builtin:cube --versus 'builtin:demo' 2>/dev/null").exitCode, 2);
+}
