@@ -25,6 +25,7 @@ struct Chunk {
     SetupRecords& out;
     PixelFragments& fragments;
     bool wantFragments = false;  // FrontEndOptions::pixelFragments, where it applies
+    uint8_t* facing = nullptr;   // FrontEndOptions::facing: the draw's table, where it has one
     FrontEndStats stats;
 };
 
@@ -102,6 +103,7 @@ private:
         job.cullBackFaces = !material_.doubleSided;
         job.survivor = survivor_;
         job.clip = &clip_.data()->x;
+        job.facing = chunk_.facing;
         SetupClassifyResult result;
         job.result = &result;
         kernels_.classifySetup(job);
@@ -144,6 +146,7 @@ private:
         const Facing facing =
             vertexFacing(idx, clip_.data(), snapped_.data(), outcode_.data(), W_, H_, draw_.mirrored);
         if (facing == Facing::Degenerate) return;
+        if (chunk_.facing) chunk_.facing[t] = uint8_t(facing);
         if (facing == Facing::Back && !material_.doubleSided) {
             ++chunk_.stats.culledBackFace;
             return;
@@ -276,9 +279,12 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
     chunks.reserve(chunkCount);
     for (uint32_t d = 0; d < scene.draws.size(); ++d) {
         const uint32_t n = scene.primitives[scene.draws[d].primitive].triangleCount();
+        uint8_t* facing = options.facing && d < options.facing->size() && (*options.facing)[d].size() == n
+                              ? (*options.facing)[d].data()
+                              : nullptr;
         for (uint32_t first = 0; first < n; first += kChunkTriangles)
             chunks.push_back(Chunk{d, first, std::min(kChunkTriangles, n - first), scratch.setup[chunks.size()],
-                                   scratch.fragments[chunks.size()], pixelFragments, {}});
+                                   scratch.fragments[chunks.size()], pixelFragments, facing, {}});
     }
     grid.reset(g.camera.width, g.camera.height, binSize);
     // Per draw, the cluster test's constants (none where the scene has no bounds for it).

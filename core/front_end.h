@@ -47,6 +47,9 @@ struct FrontEndOptions {
     /// Bin the triangles that cover one or two pixel centres as those pixels' fragments
     /// (setup_triangle.h PixelFragment): a depth test each in raster, not a record.
     bool pixelFragments = true;
+    /// Where set (to the geometry's own table, FacingTable::FrontEnd), the front end sets
+    /// the Facing entry of every triangle it sets up, from the facing it decides anyway.
+    std::vector<std::vector<uint8_t>>* facing = nullptr;
 };
 
 /// An allocator whose resize() leaves new elements unwritten instead of zeroing them: the

@@ -109,6 +109,9 @@ struct SetupClassifyJob {
     // the rows of each survivor's vertices, which the records kernel reads next (a dense
     // mesh's survivors are a sparse few, so no hardware prefetcher sees them coming).
     const float* clip = nullptr;
+    // Optional: where set, the Facing (facing.h) of each survivor it decided the facing of
+    // (those without kSurvivorScalar), at facing[triangle].
+    uint8_t* facing = nullptr;
 };
 using SetupClassifyFn = void (*)(const SetupClassifyJob& job);
 

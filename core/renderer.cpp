@@ -52,6 +52,12 @@ void Renderer::render(const CameraSetup& camera, VisibilityBuffer& vb, FrameTarg
     runStages(camera, vb, &targets, stats);
 }
 
+const FrameGeometry& Renderer::geometry() {
+    if (!facingWhole_) fillFacing(scene_, geometry_, kernels_);
+    facingWhole_ = true;
+    return geometry_;
+}
+
 void Renderer::rasterize(const CameraSetup& camera, VisibilityBuffer& vb, FrameStats* stats) {
     runStages(camera, vb, nullptr, stats);
 }
@@ -63,18 +69,22 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     const auto t0 = std::chrono::steady_clock::now();
     FrameStats local;
 
-    // Shading reads stage 1's vertex streams in place (FrameGeometry's flat arrays).
-    transformVertices(scene_, camera, geometry_, kernels_);
-    if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise, options_.shadePrefetch);
+    // The facing table's entries: the front end sets those of the triangles it sets up,
+    // the only ones this frame bins as back faces or shades (vertex_stage.h FacingTable).
+    transformVertices(scene_, camera, geometry_, kernels_, FacingTable::FrontEnd);
+    facingWhole_ = false;
     local.transformMs = msSince(t0);
 
     const auto t1 = std::chrono::steady_clock::now();
     runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_,
                 options_.clusterCulling ? &clusters_ : nullptr,
-                FrontEndOptions{options_.deferBackFaces, options_.pixelFragments});
+                FrontEndOptions{options_.deferBackFaces, options_.pixelFragments, &geometry_.facing});
     local.frontEndMs = msSince(t1);
 
     const auto t2 = std::chrono::steady_clock::now();
+    // Shading reads stage 1's vertex streams in place (FrameGeometry's flat arrays), and the
+    // facing entries the front end set.
+    if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise, options_.shadePrefetch);
     vb.resize(camera.width, camera.height, vb.keepDepthKey || !targets);
     if (targets) targets->resize(camera.width, camera.height, options_.normalLayer, options_.albedoLayer);
     parallelFor(size_t(0), grid_.binCount(), [&](size_t bin) {

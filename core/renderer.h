@@ -56,8 +56,10 @@ public:
     /// Stages 1-5 only: the visibility buffer without shading (tests, validation).
     void rasterize(const CameraSetup& camera, VisibilityBuffer& vb, FrameStats* stats = nullptr);
 
-    /// The geometry of the last frame (for shading a ray-cast buffer the same way).
-    const FrameGeometry& geometry() const { return geometry_; }
+    /// The geometry of the last frame (for shading a ray-cast buffer the same way), its
+    /// facing table whole: a frame sets only its set-up triangles' entries
+    /// (FacingTable::FrontEnd), and the first call after it sets the rest (fillFacing).
+    const FrameGeometry& geometry();
 
     /// The ISA of the kernels this renderer runs.
     Isa isa() const { return kernels_->isa; }
@@ -69,6 +71,7 @@ private:
     const scene::Scene& scene_;
     RenderOptions options_;
     FrameGeometry geometry_;
+    bool facingWhole_ = true;  // geometry_.facing has every entry of this frame (geometry())
     ClusterCulling clusters_;  // built once, for single-sided draws (options_.clusterCulling)
     FrontEndScratch frontEnd_;
     BinGrid grid_;

@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "core/clip.h"
+#include "core/facing.h"
 #include "core/kernels.h"
 #include "simd/simd.h"
 
@@ -193,9 +194,13 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     const vmaskx keep = valid & (toScalar | (toSetup & ~empty & ~(walk & ~covered)));
     const uint32_t scalarBits = movemask(toScalar);
     const uint32_t keepBits = movemask(keep);
+    const uint32_t backBits = movemask(back);
     for (uint32_t bits = keepBits; bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
-        job.survivor[r.survivors++] = (first + uint32_t(l)) | ((scalarBits >> l) & 1u ? kSurvivorScalar : 0u);
+        const bool toScalarPath = (scalarBits >> l) & 1u;
+        job.survivor[r.survivors++] = (first + uint32_t(l)) | (toScalarPath ? kSurvivorScalar : 0u);
+        if (job.facing && !toScalarPath)
+            job.facing[first + uint32_t(l)] = uint8_t((backBits >> l) & 1u ? Facing::Back : Facing::Front);
     }
     if (job.clip && keepBits) {  // the records kernel's clip rows (kernels.h)
         alignas(64) int32_t vertex[3][kLanes];

@@ -86,7 +86,7 @@ std::vector<Range> rangesOf(const scene::Scene& scene, bool triangles) {
 }  // namespace
 
 void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
-                       const KernelTable* kernels) {
+                       const KernelTable* kernels, FacingTable facingTable) {
     const KernelTable& kernel = kernels ? *kernels : selectKernels();
     g.camera = camera;
     g.matrices = cameraMatrices(camera);
@@ -165,9 +165,18 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     g.outcodeUnion.assign(scene.draws.size(), 0);
     for (size_t r = 0; r < vertexRanges.size(); ++r) g.outcodeUnion[vertexRanges[r].draw] |= rangeCodes[r];
 
+    if (facingTable == FacingTable::Every) fillFacing(scene, g, &kernel);
+}
+
+void fillFacing(const scene::Scene& scene, FrameGeometry& g, const KernelTable* kernels) {
+    const KernelTable& kernel = kernels ? *kernels : selectKernels();
+    const CameraSetup& camera = g.camera;
     // Triangles of double-sided draws: their facing, which shading reads to turn a back
     // face's normal. Culling needs no table: the front end's classifier (setup_isa.cpp)
-    // decides the facing of most triangles in its vector lanes, the rest by vertexFacing.
+    // decides the facing of most triangles in its vector lanes, the rest by vertexFacing,
+    // and where asked it sets the table's entries of the triangles it sets up itself
+    // (FacingTable::FrontEnd): on a double-sided million-triangle mesh this pass was 5% of
+    // the frame (MetalRoughSpheresNoTextures, 2 threads, bench --versus).
     std::vector<Range> triangleRanges;
     for (const Range& r : rangesOf(scene, true))
         if (scene.materialOf(scene.draws[r.draw]).doubleSided) triangleRanges.push_back(r);

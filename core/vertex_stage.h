@@ -71,7 +71,8 @@ struct FrameGeometryFields {
     std::vector<glm::vec4> clipRows;                  // the array behind the spans
     EyeFromClip eyeFromClip;
     std::vector<std::vector<uint8_t>> facing;       // per triangle of a double-sided draw
-                                                    // (else empty), a Facing (facing.h)
+                                                    // (else empty), a Facing (facing.h);
+                                                    // see FacingTable for which are set
     // Per vertex, for the front end: snapped window position (valid when the outcode has
     // no kOutUnsnappable bit) and the clip outcode (clip.h).
     std::vector<std::vector<SubpixelXY>> snapped;
@@ -108,8 +109,21 @@ private:
 /// `kernels` picks the transform kernel (null: selectKernels()).
 FrameGeometry transformVertices(const scene::Scene& scene, const CameraSetup& camera,
                                 const KernelTable* kernels = nullptr);
+
+/// Which entries of FrameGeometry::facing stage 1 sets.
+enum class FacingTable {
+    Every,      // every triangle's: what ray casting and the scalar references read
+    FrontEnd,   // none, only sized: the rasterizer's front end sets those of the triangles
+                // it sets up (FrontEndOptions::facing), the only ones its frame bins as back
+                // faces or shades; the rest hold older values until fillFacing
+};
+
 /// The same into `g`, reusing its buffers from the last frame (no page faults per frame).
 void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
-                       const KernelTable* kernels = nullptr);
+                       const KernelTable* kernels = nullptr, FacingTable facing = FacingTable::Every);
+
+/// Sets every entry of g.facing (facing.h vertexFacing of stage 1's outputs in g), as
+/// transformVertices with FacingTable::Every does. Main thread; parallel over ranges.
+void fillFacing(const scene::Scene& scene, FrameGeometry& g, const KernelTable* kernels = nullptr);
 
 }  // namespace tessera

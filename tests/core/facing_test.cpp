@@ -6,6 +6,7 @@
 // triangles with small and huge spans (past the kernel's int32 range), unsnappable vertices,
 // repeated vertices and zero areas, mirrored or not, ranges that leave partial vectors; and
 // the table of a double-sided mesh crossing the near plane, built by transformVertices.
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -13,6 +14,7 @@
 
 #include "core/facing.h"
 #include "core/kernels.h"
+#include "core/renderer.h"
 #include "core/vertex_stage.h"
 #include "scene/procedural.h"
 #include "simd/cpu_features.h"
@@ -103,6 +105,64 @@ TEST(FacingKernel, StageOneTableOfADoubleSidedMeshIsTheScalarRules) {
         }
         EXPECT_GT(back, 1000u);
         EXPECT_LT(back, prim.triangleCount() - 1000u);
+    }
+}
+
+// A raster frame has stage 1 leave the table to the front end (FacingTable::FrontEnd),
+// which sets the entries of the triangles it sets up. Double-sided spheres whose inside
+// (back) faces show: a fine one cut by the near plane (the classifier's lanes), and a coarse
+// one seen from within, near its wall (triangles of 128 px and more, and ones the near plane
+// clips: the scalar path).
+// The frame's targets are those of its visibility buffer shaded with the whole table, bit
+// for bit, on every ISA with and without pixel fragments; and the renderer's geometry() is
+// the whole table afterwards, though the front end set far fewer entries.
+TEST(FacingKernel, RasterFramesSetTheFacingOfEveryTriangleTheyShade) {
+    struct Case {
+        const char* scene;
+        glm::dvec3 eye, target;
+        double znear;
+    };
+    for (const Case& c : {Case{"sphere:20000", {0.0, 0.3, 1.4}, {0.0, 0.0, 0.0}, 0.5},
+                          Case{"sphere:500", {0.0, 0.05, 0.3}, {0.05, 0.05, 2.0}, 0.65}}) {
+        scene::Scene s = scene::makeBuiltinScene(c.scene);
+        for (scene::Material& m : s.materials) m.doubleSided = true;
+        if (s.materials.empty()) {
+            s.materials.emplace_back().doubleSided = true;
+            for (scene::Primitive& p : s.primitives) p.material = 0;
+        }
+        CameraSetup camera;
+        camera.eye = c.eye;
+        camera.target = c.target;
+        camera.znear = c.znear;
+        camera.width = 640;
+        camera.height = 360;
+        for (const Isa isa : supportedIsas())
+            for (const bool fragments : {true, false}) {
+                RenderOptions o;
+                o.isa = isa;
+                o.pixelFragments = fragments;
+                o.normalLayer = true;
+                Renderer r(s, o);
+                VisibilityBuffer vb;
+                FrameTargets got, want;
+                FrameStats stats;
+                r.render(camera, vb, got, &stats);
+                const FrameGeometry whole = transformVertices(s, camera, &selectKernels(isa));
+                want.resize(camera.width, camera.height, true, false);
+                shadeFrame(s, whole, vb, want, kDefaultBinSize, isa);
+                size_t backPixels = 0;
+                for (size_t i = 0; i < vb.primId.size(); ++i)
+                    backPixels += vb.instId[i] != kNoId && whole.facing[0][vb.primId[i]] == uint8_t(Facing::Back);
+                const std::string what = std::string(c.scene) + " " + isaName(isa) + (fragments ? " fragments" : "");
+                EXPECT_GT(backPixels, 10000u) << what;
+                if (c.eye.z < 1.0) {
+                    EXPECT_GT(stats.frontEnd.clipped, 10u) << what;
+                }
+                EXPECT_EQ(std::memcmp(got.rgba.data(), want.rgba.data(), got.rgba.size() * sizeof(float)), 0) << what;
+                EXPECT_EQ(std::memcmp(got.normal.data(), want.normal.data(), got.normal.size() * sizeof(float)), 0)
+                    << what;
+                EXPECT_EQ(r.geometry().facing, whole.facing) << what;
+            }
     }
 }
 
