@@ -374,12 +374,15 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
         }
     }
 
+    // The fragment count in a local: through the job's pointer it was reloaded and stored
+    // around every fragment written (the stores could alias it), a third of this loop.
+    uint32_t fragments = job.fragments ? *job.fragmentCount : 0;
     for (uint32_t bits = movemask(ok); bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
         if ((fragmentBits >> l) & 1u) {
             for (int j = 0; j < fragmentCount[l]; ++j)
-                job.fragments[(*job.fragmentCount)++] = {fragmentKey[j][l], fragmentX[j][l], fragmentY[j][l],
-                                                         job.instId, uint32_t(triBuf[l])};
+                job.fragments[fragments++] = {fragmentKey[j][l], fragmentX[j][l], fragmentY[j][l], job.instId,
+                                              uint32_t(triBuf[l])};
             continue;
         }
         SetupTriangle& t = job.out[written++];
@@ -392,6 +395,7 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
         t.instId = job.instId;
         t.primId = uint32_t(triBuf[l]);
     }
+    if (job.fragments) *job.fragmentCount = fragments;
 }
 
 }  // namespace
