@@ -53,8 +53,11 @@ void Renderer::render(const CameraSetup& camera, VisibilityBuffer& vb, FrameTarg
 }
 
 const FrameGeometry& Renderer::geometry() {
-    if (!facingWhole_) fillFacing(scene_, geometry_, kernels_);
-    facingWhole_ = true;
+    if (!facingWhole_) {
+        const ThreadCap cap(options_.threads);  // the renderer's threads, as its frames
+        fillFacing(scene_, geometry_, kernels_);
+        facingWhole_ = true;
+    }
     return geometry_;
 }
 
