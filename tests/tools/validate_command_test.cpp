@@ -135,16 +135,28 @@ TEST_F(ValidateCommand, CompareFailsOnAPlantedBlockOfWrongIds) {
 
 // `bench --json` reports the keys, the kernel ISA actually used (forced here) and
 // the front end's counters, which must add up for a frame of small triangles.
-TEST_F(ValidateCommand, BenchReportsTheIsaItRanAndTheFrontEndCounters) {
+namespace {
+
+// `tessera bench builtin:sphere:20000 --width 160 --height 90 --threads 2 -q ARGS`, its JSON
+// written to a file and read back: the one scene's result, or null on failure.
+nlohmann::json benchSphere(const std::string& args) {
     const std::string json = tempPath("bench.json");
-    const Result r = runTessera("bench builtin:sphere:20000 --width 160 --height 90 --frames 3 --threads 2 "
-                                "--isa scalar -q --json '" + json + "'");
-    ASSERT_EQ(r.exitCode, 0) << r.out;
+    const Result r = runTessera("bench builtin:sphere:20000 --width 160 --height 90 --threads 2 -q " + args +
+                                " --json '" + json + "'");
+    EXPECT_EQ(r.exitCode, 0) << r.out;
+    if (r.exitCode != 0) return nullptr;
     std::ifstream in(json);
     const nlohmann::json all = nlohmann::json::parse(in);
-    ASSERT_TRUE(all.is_array());
-    ASSERT_EQ(all.size(), 1u);
-    const nlohmann::json& j = all[0];
+    std::filesystem::remove(json);
+    EXPECT_TRUE(all.is_array() && all.size() == 1u) << all.dump();
+    return all.is_array() && all.size() == 1u ? all[0] : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+TEST_F(ValidateCommand, BenchReportsTheIsaItRanAndTheFrontEndCounters) {
+    const nlohmann::json j = benchSphere("--frames 3 --isa scalar");
+    ASSERT_FALSE(j.is_null());
     EXPECT_EQ(j["isa"], "scalar");
     EXPECT_EQ(j["threads"].get<int>(), 2);
     EXPECT_GT(j["frame_ms_median"].get<double>(), 0.0);
@@ -152,7 +164,6 @@ TEST_F(ValidateCommand, BenchReportsTheIsaItRanAndTheFrontEndCounters) {
     // 20,000 triangles over 160x90 pixels: most are smaller than a pixel and cover no centre.
     EXPECT_GT(j["cover_no_centre"].get<uint64_t>(), 1000u);
     EXPECT_LT(j["setup_triangles"].get<uint64_t>(), 10000u);
-    std::filesystem::remove(json);
 }
 
 // `bench --versus FLAGS` times a second renderer with FLAGS' options in turn with the first:
@@ -160,14 +171,8 @@ TEST_F(ValidateCommand, BenchReportsTheIsaItRanAndTheFrontEndCounters) {
 // and no pixel fragments, which the counters of A still show); anything but render options
 // in FLAGS is a usage error.
 TEST_F(ValidateCommand, BenchVersusTimesTheSecondOptionsInTurn) {
-    const std::string json = tempPath("versus.json");
-    const Result r = runTessera("bench builtin:sphere:20000 --width 160 --height 90 --frames 4 --threads 2 "
-                                "--isa sse41 -q --versus '--isa scalar --no-pixel-fragments' --json '" + json + "'");
-    ASSERT_EQ(r.exitCode, 0) << r.out;
-    std::ifstream in(json);
-    const nlohmann::json all = nlohmann::json::parse(in);
-    ASSERT_EQ(all.size(), 1u);
-    const nlohmann::json& j = all[0];
+    const nlohmann::json j = benchSphere("--frames 4 --isa sse41 --versus '--isa scalar --no-pixel-fragments'");
+    ASSERT_FALSE(j.is_null());
     EXPECT_EQ(j["isa"], "sse41");
     EXPECT_GT(j["pixel_fragments"].get<uint64_t>(), 0u);
     ASSERT_TRUE(j.contains("versus")) << j.dump();
@@ -176,7 +181,6 @@ TEST_F(ValidateCommand, BenchVersusTimesTheSecondOptionsInTurn) {
     EXPECT_EQ(v["isa"], "scalar");
     EXPECT_GT(v["frame_ms_median"].get<double>(), 0.0);
     EXPECT_GT(v["ratio_median"].get<double>(), 0.0);
-    std::filesystem::remove(json);
     EXPECT_EQ(runTessera("bench builtin:cube --versus '--width 5' 2>/dev/null").exitCode, 2);
     EXPECT_EQ(runTessera("bench builtin:cube --versus 'builtin:demo' 2>/dev/null").exitCode, 2);
 }
