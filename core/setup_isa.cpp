@@ -194,7 +194,7 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     const vmaskx keep = valid & (toScalar | (toSetup & ~empty & ~(walk & ~covered)));
     const uint32_t scalarBits = movemask(toScalar);
     const uint32_t keepBits = movemask(keep);
-    const uint32_t backBits = movemask(back);
+    const uint32_t backBits = job.facing ? movemask(back) : 0u;
     for (uint32_t bits = keepBits; bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
         const bool toScalarPath = (scalarBits >> l) & 1u;

@@ -39,8 +39,8 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-
-// The frame times of one renderer's timed frames.
+// The frame times of one renderer's timed frames, and their per-stage medians as the JSON
+// and the text line give them.
 struct Series {
     std::vector<double> total, transform, frontEnd, rasterShade;
     void add(const FrameStats& s) {
@@ -48,6 +48,14 @@ struct Series {
         transform.push_back(s.transformMs);
         frontEnd.push_back(s.frontEndMs);
         rasterShade.push_back(s.rasterShadeMs);
+    }
+    nlohmann::json stages() const {
+        return {{"transform", median(transform)}, {"front_end", median(frontEnd)},
+                {"raster_shade", median(rasterShade)}};
+    }
+    void printStages(std::ostream& out) const {
+        out << "transform " << median(transform) << ", front end " << median(frontEnd) << ", raster+shade "
+            << median(rasterShade);
     }
 };
 
@@ -109,11 +117,7 @@ int benchCommand(int argc, char** argv) {
                 ratios.push_back(otherStats.totalMs / stats.totalMs);
             }
         }
-        const std::vector<double>& total = a.total;
-        const std::vector<double>& transform = a.transform;
-        const std::vector<double>& frontEnd = a.frontEnd;
-        const std::vector<double>& rasterShade = a.rasterShade;
-        const double med = median(total);
+        const double med = median(a.total);
         const double tris = double(scene.triangleCount());
         const double pixels = double(camera.width) * camera.height;
         nlohmann::json r = {
@@ -124,9 +128,8 @@ int benchCommand(int argc, char** argv) {
             {"threads", threads},
             {"frames", o.frames},
             {"frame_ms_median", med},
-            {"frame_ms_min", *std::min_element(total.begin(), total.end())},
-            {"stage_ms_median",
-             {{"transform", median(transform)}, {"front_end", median(frontEnd)}, {"raster_shade", median(rasterShade)}}},
+            {"frame_ms_min", *std::min_element(a.total.begin(), a.total.end())},
+            {"stage_ms_median", a.stages()},
             {"triangles_per_s", tris / (med / 1000.0)},
             {"pixels_per_s", pixels / (med / 1000.0)},
             {"cover_no_centre", stats.frontEnd.coverNoCentre},
@@ -144,26 +147,23 @@ int benchCommand(int argc, char** argv) {
             r["versus"] = {
                 {"flags", o.versus},
                 {"frame_ms_median", median(b.total)},
-                {"stage_ms_median",
-                 {{"transform", median(b.transform)},
-                  {"front_end", median(b.frontEnd)},
-                  {"raster_shade", median(b.rasterShade)}}},
+                {"stage_ms_median", b.stages()},
                 {"ratio_median", median(ratios)},  // B / A, frame by frame
                 {"isa", isaName(other->isa())},
             };
         results.push_back(r);
         if (!o.quiet) {
             std::cout << std::left << std::setw(40) << arg << std::right << std::fixed << std::setprecision(2)
-                      << " median " << med << " ms  min " << r["frame_ms_min"].get<double>() << " ms  ("
-                      << "transform " << median(transform) << ", front end " << median(frontEnd)
-                      << ", raster+shade " << median(rasterShade) << ")  " << threads << " threads, "
-                      << isaName(renderer.isa()) << "\n";
-            if (other)
-                std::cout << std::left << std::setw(40) << ("  versus " + o.versus) << std::right
-                          << " median " << median(b.total) << " ms  (transform " << median(b.transform)
-                          << ", front end " << median(b.frontEnd) << ", raster+shade " << median(b.rasterShade)
-                          << ")  B/A " << std::setprecision(3) << median(ratios) << " (median of " << ratios.size()
+                      << " median " << med << " ms  min " << r["frame_ms_min"].get<double>() << " ms  (";
+            a.printStages(std::cout);
+            std::cout << ")  " << threads << " threads, " << isaName(renderer.isa()) << "\n";
+            if (other) {
+                std::cout << std::left << std::setw(40) << ("  versus " + o.versus) << std::right << " median "
+                          << median(b.total) << " ms  (";
+                b.printStages(std::cout);
+                std::cout << ")  B/A " << std::setprecision(3) << median(ratios) << " (median of " << ratios.size()
                           << " frame pairs)\n";
+            }
         }
     }
     if (!o.jsonPath.empty()) {
