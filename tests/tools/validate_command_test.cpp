@@ -134,7 +134,8 @@ TEST_F(ValidateCommand, CompareFailsOnAPlantedBlockOfWrongIds) {
 }  // namespace
 
 // `bench --json` reports the keys, the kernel ISA actually used (forced here) and
-// the front end's counters, which must add up for a frame of small triangles.
+// the front end's counters, which must add up for a frame of small triangles and a closed
+// solid.
 namespace {
 
 // `tessera bench builtin:sphere:20000 --width 160 --height 90 --threads 2 -q ARGS`, its JSON
@@ -164,6 +165,15 @@ TEST_F(ValidateCommand, BenchReportsTheIsaItRanAndTheFrontEndCounters) {
     // 20,000 triangles over 160x90 pixels: most are smaller than a pixel and cover no centre.
     EXPECT_GT(j["cover_no_centre"].get<uint64_t>(), 1000u);
     EXPECT_LT(j["setup_triangles"].get<uint64_t>(), 10000u);
+    // A closed sphere framed whole from outside: nothing to clip or refuse, and the back
+    // faces (per triangle or by whole clusters) are over half of it, since a finite eye
+    // sees less than a hemisphere, and well under three quarters at the framing distance.
+    EXPECT_EQ(j["clipped"].get<uint64_t>(), 0u);
+    EXPECT_EQ(j["refused_beyond_limit"].get<uint64_t>(), 0u);
+    const double back = double(j["culled_back_face"].get<uint64_t>() + j["cluster_culled"].get<uint64_t>());
+    const double triangles = double(j["triangles"].get<uint64_t>());
+    EXPECT_GT(back, 0.5 * triangles);
+    EXPECT_LT(back, 0.75 * triangles);
 }
 
 // `bench --versus FLAGS` times a second renderer with FLAGS' options in turn with the first:
