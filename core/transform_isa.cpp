@@ -95,14 +95,9 @@ void transformPositions(const TransformJob& job) {
         storeu(reinterpret_cast<int32_t*>(job.outcode + i), code);
         codes |= code;
         storeInterleaved4(job.clip + i * 4, cl[0], cl[1], cl[2], cl[3]);
-        alignas(64) int32_t snapX[kLanes], snapY[kLanes];
-        storeu(snapX, sx);
-        storeu(snapY, sy);
-        int32_t* s = job.snapped + i * 2;
-        for (int l = 0; l < kLanes; ++l) {
-            s[l * 2] = snapX[l];
-            s[l * 2 + 1] = snapY[l];
-        }
+        // The (x, y) pairs in registers: a scalar loop storing word by word was a tenth of
+        // this kernel's instructions (callgrind, the 4M height field).
+        storeInterleaved2(reinterpret_cast<float*>(job.snapped + i * 2), asFloat(sx), asFloat(sy));
     }
     if (job.outcodeUnion) {
         *job.outcodeUnion = 0;

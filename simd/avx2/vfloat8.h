@@ -66,6 +66,16 @@ TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat8 a, vfloat8 b, vfloa
                          _mm256_permute2f128_ps(u0, u1, 0x31), _mm256_permute2f128_ps(u2, u3, 0x31)};
     for (int i = 0; i < 4; ++i) nonTemporal ? _mm256_stream_ps(p + 8 * i, r[i]) : _mm256_storeu_ps(p + 8 * i, r[i]);
 }
+/// p[2i], p[2i + 1] = a[i], b[i] for every lane i: two planes stored as pairs (2 * kLanes
+/// floats from p, no alignment needed). Moves bits only, so it serves integer pairs too
+/// (through asFloat): stage 1's snapped positions, which a scalar loop stored one word at a
+/// time.
+TESSERA_FORCEINLINE void storeInterleaved2(float* p, vfloat8 a, vfloat8 b) {
+    const __m256 lo = _mm256_unpacklo_ps(a.v, b.v);  // pairs 0 1 | 4 5
+    const __m256 hi = _mm256_unpackhi_ps(a.v, b.v);  // pairs 2 3 | 6 7
+    _mm256_storeu_ps(p, _mm256_permute2f128_ps(lo, hi, 0x20));
+    _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(lo, hi, 0x31));
+}
 /// a[i], b[i], c[i] = p[3i], p[3i + 1], p[3i + 2] for every lane i: 3 * kLanes packed floats
 /// (xyz triples) loaded as three planes, no alignment needed. Plain loads and shuffles on SIMD
 /// ISAs, where a gather of the same floats costs far more. Moves bits only, so it serves

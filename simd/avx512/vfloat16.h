@@ -68,6 +68,18 @@ TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat16 a, vfloat16 b, vfl
                          _mm512_shuffle_f32x4(v2, v3, 0x88), _mm512_shuffle_f32x4(v2, v3, 0xDD)};
     for (int i = 0; i < 4; ++i) nonTemporal ? _mm512_stream_ps(p + 16 * i, r[i]) : _mm512_storeu_ps(p + 16 * i, r[i]);
 }
+/// p[2i], p[2i + 1] = a[i], b[i] for every lane i: two planes stored as pairs (2 * kLanes
+/// floats from p, no alignment needed). Moves bits only, so it serves integer pairs too
+/// (through asFloat).
+TESSERA_FORCEINLINE void storeInterleaved2(float* p, vfloat16 a, vfloat16 b) {
+    const __m512 lo = _mm512_unpacklo_ps(a.v, b.v);  // pairs 0 1 | 4 5 | 8 9 | 12 13
+    const __m512 hi = _mm512_unpackhi_ps(a.v, b.v);  // pairs 2 3 | 6 7 | 10 11 | 14 15
+    // Quarters in pair order: lo.0 hi.0 lo.1 hi.1, then lo.2 hi.2 lo.3 hi.3.
+    const __m512i first = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 4, 5, 6, 7, 20, 21, 22, 23);
+    const __m512i second = _mm512_setr_epi32(8, 9, 10, 11, 24, 25, 26, 27, 12, 13, 14, 15, 28, 29, 30, 31);
+    _mm512_storeu_ps(p, _mm512_permutex2var_ps(lo, first, hi));
+    _mm512_storeu_ps(p + 16, _mm512_permutex2var_ps(lo, second, hi));
+}
 namespace detail {
 // The index vectors of two chained permutex2var (indices 0-15 pick from the first operand,
 // 16-31 from the second), built from the rule they implement rather than written out.

@@ -72,6 +72,15 @@ struct vfloat_n {
             p[4 * i + 3] = d.v[i];
         }
     }
+    /// p[2i], p[2i + 1] = a[i], b[i] for every lane i: two planes stored as pairs (2 * kLanes
+    /// floats from p, no alignment needed). Moves bits only, so it serves integer pairs too
+    /// (through asFloat).
+    friend TESSERA_FORCEINLINE void storeInterleaved2(float* p, vfloat_n a, vfloat_n b) {
+        for (int i = 0; i < N; ++i) {
+            p[2 * i] = a.v[i];
+            p[2 * i + 1] = b.v[i];
+        }
+    }
     /// a[i], b[i], c[i] = p[3i], p[3i + 1], p[3i + 2] for every lane i: 3 * kLanes packed floats
     /// (xyz triples) loaded as three planes, no alignment needed. Plain loads and shuffles on SIMD
     /// ISAs, where a gather of the same floats costs far more. Moves bits only, so it serves

@@ -61,6 +61,13 @@ TESSERA_FORCEINLINE void storeInterleaved4(float* p, vfloat4 a, vfloat4 b, vfloa
     const __m128 r[4] = {r0, r1, r2, r3};
     for (int i = 0; i < 4; ++i) nonTemporal ? _mm_stream_ps(p + 4 * i, r[i]) : _mm_storeu_ps(p + 4 * i, r[i]);
 }
+/// p[2i], p[2i + 1] = a[i], b[i] for every lane i: two planes stored as pairs (2 * kLanes
+/// floats from p, no alignment needed). Moves bits only, so it serves integer pairs too
+/// (through asFloat).
+TESSERA_FORCEINLINE void storeInterleaved2(float* p, vfloat4 a, vfloat4 b) {
+    _mm_storeu_ps(p, _mm_unpacklo_ps(a.v, b.v));
+    _mm_storeu_ps(p + 4, _mm_unpackhi_ps(a.v, b.v));
+}
 /// a[i], b[i], c[i] = p[3i], p[3i + 1], p[3i + 2] for every lane i: 3 * kLanes packed floats
 /// (xyz triples) loaded as three planes, no alignment needed. Plain loads and shuffles on SIMD
 /// ISAs, where a gather of the same floats costs far more. Moves bits only, so it serves

@@ -71,6 +71,22 @@ TESSERA_ISA_TEST(VFloat, StoreInterleaved4) {
     }
 }
 
+TESSERA_ISA_TEST(VFloat, StoreInterleaved2) {
+    const Inputs& in = inputs();
+    for (size_t i = 0; i + kLanes < kInputs; i += kLanes) {
+        std::array<float, 2 * kLanes + 2> buffer;
+        buffer.fill(-7.0f);
+        storeInterleaved2(buffer.data() + 1, vfloatx::load(&in.fa[i]), vfloatx::load(&in.fb[i]));
+        ASSERT_EQ(buffer.front(), -7.0f);   // no write before or after the 2 * kLanes floats
+        ASSERT_EQ(buffer.back(), -7.0f);
+        for (int l = 0; l < kLanes; ++l) {
+            const size_t k = i + size_t(l);
+            ASSERT_EQ(bitsOf(buffer[1 + 2 * l]), bitsOf(in.fa[k])) << "lane " << l;
+            ASSERT_EQ(bitsOf(buffer[2 + 2 * l]), bitsOf(in.fb[k])) << "lane " << l;
+        }
+    }
+}
+
 TESSERA_ISA_TEST(VFloat, StoreInterleaved3) {
     const Inputs& in = inputs();
     for (size_t i = 0; i + kLanes < kInputs; i += kLanes) {
