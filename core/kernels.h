@@ -70,6 +70,9 @@ struct TransformJob {
     uint32_t* outcode;           // 1 per vertex
     int32_t* snapped;            // 2 per vertex (SubpixelXY)
     uint32_t* outcodeUnion = nullptr;  // out (optional): the OR of every vertex's outcode
+    // Every vertex is known to get outcode 0 (inside_view.h boxInsideView): the kernel writes
+    // 0 and only snaps, the same bits as its per-vertex tests would give.
+    bool insideView = false;
 };
 using TransformFn = void (*)(const TransformJob& job);
 

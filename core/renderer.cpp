@@ -45,6 +45,7 @@ Renderer::Renderer(const scene::Scene& scene, const RenderOptions& options)
         throw std::invalid_argument("bin size must be a positive multiple of " +
                                     std::to_string(kTileSize));
     if (options_.clusterCulling) clusters_ = buildClusterCulling(scene_);
+    if (options_.insideView) boxes_ = positionBoxes(scene_);
 }
 
 void Renderer::render(const CameraSetup& camera, VisibilityBuffer& vb, FrameTargets& targets,
@@ -74,7 +75,8 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
 
     // The facing table's entries: the front end sets those of the triangles it sets up,
     // the only ones this frame bins as back faces or shades (vertex_stage.h FacingTable).
-    transformVertices(scene_, camera, geometry_, kernels_, FacingTable::FrontEnd);
+    transformVertices(scene_, camera, geometry_, kernels_, FacingTable::FrontEnd,
+                      options_.insideView ? &boxes_ : nullptr);
     facingWhole_ = false;
     local.transformMs = msSince(t0);
 

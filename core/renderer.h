@@ -30,6 +30,8 @@ struct RenderOptions {
                                      // (false: the generic kernel, to measure the saving)
     bool clusterCulling = true;      // drop back-facing 64-triangle clusters whole (exact:
                                      // the same image; false to measure the saving)
+    bool insideView = true;          // stage 1 skips the outcode tests of draws wholly in
+                                     // view (inside_view.h; exact likewise)
     bool deferBackFaces = true;      // raster double-sided back faces last, past a depth
                                      // floor per tile (raster.h; exact likewise)
     bool pixelFragments = true;      // triangles of one or two pixel centres binned as
@@ -73,6 +75,7 @@ private:
     FrameGeometry geometry_;
     bool facingWhole_ = true;  // geometry_.facing has every entry of this frame (geometry())
     ClusterCulling clusters_;  // built once, for single-sided draws (options_.clusterCulling)
+    std::vector<PositionBox> boxes_;  // built once, per primitive (options_.insideView)
     FrontEndScratch frontEnd_;
     BinGrid grid_;
     const KernelTable* kernels_;

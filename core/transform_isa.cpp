@@ -11,7 +11,9 @@
 // triangles it shows (shade_data.h); here they were a third of this stage, bound by memory,
 // for vertices most of which no pixel shows (transform_bench, perf); nor eye-relative
 // positions, which shading derives from the clip rows (vertex_stage.h EyeFromClip): a
-// second row written per vertex, 12 of its 28 bytes. Any worker thread, on its own range.
+// second row written per vertex, 12 of its 28 bytes. A job whose draw passed the whole-draw
+// test (inside_view.h) skips the outcode tests, half of this kernel's instructions, and only
+// snaps. Any worker thread, on its own range.
 #include <cstddef>
 
 #include "core/clip.h"
@@ -44,6 +46,15 @@ TESSERA_FORCEINLINE void transformOne(const TransformJob& job, size_t i) {
 
 TESSERA_FORCEINLINE vintx bitIf(vmaskx m, uint32_t bit) { return select(m, vintx(int32_t(bit)), vintx(zero)); }
 
+// snap.h: window coordinates in float, then 1/256 px, half to even (unchecked).
+TESSERA_FORCEINLINE void snapWindow(const TransformJob& job, vfloatx x, vfloatx y, vfloatx w, vfloatx& xs,
+                                    vfloatx& ys) {
+    const vfloatx px = ((x / w + vfloatx(1.0f)) / vfloatx(2.0f)) * vfloatx(float(job.width));
+    const vfloatx py = ((vfloatx(1.0f) - y / w) / vfloatx(2.0f)) * vfloatx(float(job.height));
+    xs = round(px * vfloatx(float(kSubpixelScale)));
+    ys = round(py * vfloatx(float(kSubpixelScale)));
+}
+
 // clipOutcode and snapToSubpixel(clipToWindow(...)) for kLanes vertices.
 TESSERA_FORCEINLINE void classifyAndSnap(const TransformJob& job, vfloatx x, vfloatx y, vfloatx z, vfloatx w,
                                          vintx& code, vintx& sx, vintx& sy) {
@@ -63,10 +74,8 @@ TESSERA_FORCEINLINE void classifyAndSnap(const TransformJob& job, vfloatx x, vfl
     code = code | bitIf(positiveW & (max(abs(dx), abs(dy)) > vdoublex(p.coordinateLimit) * dw), kOutBeyondLimit);
     code = select(finite, code, vintx(int32_t(kOutUnsnappable)));
 
-    // snap.h: window coordinates in float, then 1/256 px, half to even.
-    const vfloatx px = ((x / w + vfloatx(1.0f)) / vfloatx(2.0f)) * vfloatx(float(job.width));
-    const vfloatx py = ((vfloatx(1.0f) - y / w) / vfloatx(2.0f)) * vfloatx(float(job.height));
-    const vfloatx xs = round(px * vfloatx(float(kSubpixelScale))), ys = round(py * vfloatx(float(kSubpixelScale)));
+    vfloatx xs, ys;
+    snapWindow(job, x, y, w, xs, ys);
     const vfloatx limit(float(kSnapLimitPx * kSubpixelScale));
     const vmaskx snappable = (code & vintx(int32_t(kOutUnsnappable))) == vintx(zero);
     const vmaskx fits = (abs(xs) <= limit) & (abs(ys) <= limit);
@@ -91,7 +100,15 @@ void transformPositions(const TransformJob& job) {
         for (int r = 0; r < 4; ++r)
             cl[r] = toFloat((m[r] * dx + m[4 + r] * dy) + (m[8 + r] * dz + m[12 + r] * vdoublex(1.0)));
         vintx code, sx, sy;
-        classifyAndSnap(job, cl[0], cl[1], cl[2], cl[3], code, sx, sy);
+        if (job.insideView) {  // every outcode 0 (kernels.h): only the snapping
+            vfloatx xs, ys;
+            snapWindow(job, cl[0], cl[1], cl[3], xs, ys);
+            code = vintx(zero);
+            sx = toInt(xs);
+            sy = toInt(ys);
+        } else {
+            classifyAndSnap(job, cl[0], cl[1], cl[2], cl[3], code, sx, sy);
+        }
         storeu(reinterpret_cast<int32_t*>(job.outcode + i), code);
         codes |= code;
         storeInterleaved4(job.clip + i * 4, cl[0], cl[1], cl[2], cl[3]);

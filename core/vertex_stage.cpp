@@ -86,7 +86,7 @@ std::vector<Range> rangesOf(const scene::Scene& scene, bool triangles) {
 }  // namespace
 
 void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
-                       const KernelTable* kernels, FacingTable facingTable) {
+                       const KernelTable* kernels, FacingTable facingTable, const std::vector<PositionBox>* boxes) {
     const KernelTable& kernel = kernels ? *kernels : selectKernels();
     g.camera = camera;
     g.matrices = cameraMatrices(camera);
@@ -116,8 +116,9 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     const ClipPlanes planes = makeClipPlanes(camera.znear, camera.infiniteFar() ? 0.0 : camera.zfar,
                                              camera.width, camera.height);
 
-    // Per draw: matrices, and the outputs sized (main thread, cheap).
+    // Per draw: matrices, the whole-draw test, and the outputs sized (main thread, cheap).
     std::vector<glm::dmat4> objectToClip(scene.draws.size());
+    g.insideView.assign(scene.draws.size(), 0);
     for (size_t d = 0; d < scene.draws.size(); ++d) {
         const scene::Draw& draw = scene.draws[d];
         DrawTransforms& t = g.draws[d];
@@ -131,6 +132,9 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         // In double, then rounded once: a float matrix on float positions 1e6 m from the
         // origin loses ~0.6 px; this keeps every clip coordinate within one rounding.
         objectToClip[d] = g.matrices.worldToClip * draw.world;
+        if (boxes && draw.primitive < boxes->size())
+            g.insideView[d] =
+                boxInsideView((*boxes)[draw.primitive], objectToClip[d], planes, camera.width, camera.height);
         const scene::Primitive& prim = scene.primitives[draw.primitive];
         const size_t base = g.vertexBase[d], n = prim.positions.size();
         g.posClip[d] = std::span<glm::vec4>(g.clipRows.data() + base, n);
@@ -158,6 +162,7 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         job.outcode = &g.outcode[d][range.begin];
         job.outcodeUnion = &rangeCodes[r];
         job.snapped = &g.snapped[d][range.begin].x;
+        job.insideView = g.insideView[d] != 0;
         kernel.transformPositions(job);
     });
     // Per draw, the OR of its outcodes: 0 for a mesh wholly inside the view volume (the

@@ -12,6 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "core/camera.h"
+#include "core/inside_view.h"
 #include "core/types.h"
 #include "core/kernels.h"
 #include "scene/scene.h"
@@ -78,6 +79,8 @@ struct FrameGeometryFields {
     std::vector<std::vector<SubpixelXY>> snapped;
     std::vector<std::vector<uint32_t>> outcode;
     std::vector<uint32_t> outcodeUnion;             // per draw: the OR of its vertices' outcodes
+    std::vector<uint8_t> insideView;                // per draw: its box passed boxInsideView, so
+                                                    // stage 1 skipped the outcode tests (all 0)
     std::vector<uint32_t> drawOfInstance;           // instId -> index in Scene::draws, or kNoId
     std::vector<FrameLight> lights;                 // the default light when the scene has none
     glm::vec3 forward{0.0f, 0.0f, -1.0f};           // camera forward, world
@@ -119,8 +122,12 @@ enum class FacingTable {
 };
 
 /// The same into `g`, reusing its buffers from the last frame (no page faults per frame).
+/// `boxes` (positionBoxes of this scene, or null): draws whose box passes boxInsideView are
+/// transformed without the per-vertex outcode tests, every outcode 0 (inside_view.h); the
+/// outputs are the same bits either way.
 void transformVertices(const scene::Scene& scene, const CameraSetup& camera, FrameGeometry& g,
-                       const KernelTable* kernels = nullptr, FacingTable facing = FacingTable::Every);
+                       const KernelTable* kernels = nullptr, FacingTable facing = FacingTable::Every,
+                       const std::vector<PositionBox>* boxes = nullptr);
 
 /// Sets every entry of g.facing (facing.h vertexFacing of stage 1's outputs in g), as
 /// transformVertices with FacingTable::Every does. Main thread; parallel over ranges.
