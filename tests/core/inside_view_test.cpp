@@ -22,17 +22,11 @@
 #include "scene/extreme_scenes.h"
 #include "scene/procedural.h"
 #include "simd/cpu_features.h"
+#include "support/isa_support.h"
 #include "support/camera_support.h"
 
 namespace tessera {
 namespace {
-
-std::vector<Isa> isasToTest() {
-    std::vector<Isa> out;
-    for (const Isa isa : compiledIsas())
-        if (isSupported(isa)) out.push_back(isa);
-    return out;
-}
 
 template <class A, class B>
 bool sameBits(const A& a, const B& b) {
@@ -77,7 +71,7 @@ TEST(InsideView, StageOneGivesTheSameBitsWithTheWholeDrawTest) {
                                glm::scale(glm::dmat4(1.0), glm::dvec3(-3.0, 0.2, 1.0)), "mirrored, squashed"));
     scenes.push_back(scene::extreme::makeOffsetScene(1e6, false));
     size_t inside = 0, notInside = 0;
-    for (const Isa isa : isasToTest()) {
+    for (const Isa isa : test::runnableIsas()) {
         const KernelTable& kernels = selectKernels(isa);
         for (const scene::Scene& s : scenes) {
             const std::vector<PositionBox> boxes = positionBoxes(s);
@@ -142,7 +136,7 @@ TEST(InsideView, AGridAtTheEdgeOfTheViewIsClaimedOnlyWhereEveryVertexIsInside) {
     camera.znear = 0.5;
     const double halfH = std::tan(camera.yfov / 2.0), halfW = halfH * camera.aspect();
     const ClipPlanes planes = makeClipPlanes(camera.znear, 0.0, W, H);
-    for (const Isa isa : isasToTest()) {
+    for (const Isa isa : test::runnableIsas()) {
         const KernelTable& kernels = selectKernels(isa);
         for (int side = 0; side < 5; ++side) {
             size_t claimed = 0, outside = 0;

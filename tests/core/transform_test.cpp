@@ -28,16 +28,10 @@
 #include "core/vertex_stage.h"
 #include "scene/procedural.h"
 #include "simd/cpu_features.h"
+#include "support/isa_support.h"
 
 namespace tessera {
 namespace {
-
-std::vector<Isa> isasToTest() {
-    std::vector<Isa> out;
-    for (const Isa isa : compiledIsas())
-        if (isSupported(isa)) out.push_back(isa);
-    return out;
-}
 
 template <typename T>
 bool sameBits(const T* a, const T* b, size_t n) {
@@ -78,7 +72,7 @@ TEST(TransformKernel, EveryIsaGivesGlmsBitsForRandomPointsAndMatrices) {
             if (wantCode[i] & kOutUnsnappable) wantSnap[i] = SubpixelXY{};
             flagsSeen |= wantCode[i];
         }
-        for (const Isa isa : isasToTest()) {
+        for (const Isa isa : test::runnableIsas()) {
             std::vector<glm::vec4> clip(count, glm::vec4(-1.0f));
             std::vector<uint32_t> code(count, 12345);
             std::vector<SubpixelXY> snap(count, SubpixelXY{-7, -7});
@@ -118,7 +112,7 @@ TEST(TransformKernel, RangesAndThreadsChangeNoBit) {
         const glm::vec4 want(m * glm::dvec4(glm::dvec3(prim.positions[i]), 1.0));
         ASSERT_EQ(std::memcmp(&ref.posClip[0][i], &want, sizeof want), 0) << "vertex " << i;
     }
-    for (const Isa isa : isasToTest())
+    for (const Isa isa : test::runnableIsas())
         for (const int threads : {2, 3, 8}) {
             ThreadCap cap(threads);
             FrameGeometry g;
