@@ -262,13 +262,10 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
     const KernelTable& kernel = kernels ? *kernels : selectKernels();
     const ClipPlanes planes = makeClipPlanes(g.camera.znear, g.camera.infiniteFar() ? 0.0 : g.camera.zfar,
                                              g.camera.width, g.camera.height);
-    // Deferral and fragments reorder draws within a bin; raster's tie rule for them then
-    // compares (instId, primId), which is submission order only where instIds increase.
-    bool ordered = true;
-    for (size_t d = 1; d < scene.draws.size() && ordered; ++d)
-        ordered = scene.draws[d - 1].instId < scene.draws[d].instId;
-    const bool deferBackFaces = options.deferBackFaces && ordered;
-    const bool pixelFragments = options.pixelFragments && ordered;
+    // Deferral and fragments reorder a bin's triangles; raster's tie rule compares (instId,
+    // primId), the contract's submission order, so the image is the same in any draw order.
+    const bool deferBackFaces = options.deferBackFaces;
+    const bool pixelFragments = options.pixelFragments;
     size_t chunkCount = 0;
     for (const scene::Draw& d : scene.draws)
         chunkCount += (scene.primitives[d.primitive].triangleCount() + kChunkTriangles - 1) / kChunkTriangles;

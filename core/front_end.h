@@ -36,10 +36,9 @@ struct FrontEndStats {
                                    // records (not in binEntries)
 };
 
-/// What the front end may reorder or resolve early. The image is the same either way
-/// (raster.h), and both apply only where the draws are in increasing instId order, which
-/// makes submission order the contract's (instId, primId) order that raster's tie rule
-/// compares (every loaded or built scene is).
+/// What the front end may reorder or resolve early. The image is the same either way:
+/// raster's tie rule compares (instId, primId), the contract's submission order, not the
+/// order in which triangles reach a bin (raster.h).
 struct FrontEndOptions {
     /// Bin the back faces of double-sided draws into the grid's deferred lists, which raster
     /// draws last, skipping the tiles already nearer than them.

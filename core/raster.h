@@ -37,24 +37,22 @@ struct RasterScratch {
     void reserveFor(int binSize);
 };
 
-/// Rasterizes every triangle of bin `bin` into `vb` with the kernel table's ISA, in list
-/// order: a fragment replaces the stored one only when strictly nearer, so on equal depth
-/// the earlier triangle keeps the pixel. Then the bin's deferred triangles (BinGrid), for
-/// which order alone no longer decides ties: a deferred fragment also replaces an equally
-/// deep one of a triangle later in (instId, primId) order, the contract's submission
-/// order, so the winner of every pixel is the one the single in-order pass would keep,
-/// whatever was deferred. What deferral buys: a deferred triangle cannot take a pixel whose
-/// stored key is above its own nearest key, so it skips a tile whose farthest stored key
-/// (its floor, computed once before the deferred list) is above that, and in the other
-/// tiles leaves those pixels out before the coverage test (a compare per row group). On a
-/// closed double-sided mesh that is most back faces: drawn after the front faces that hide
-/// them, where in submission order the two interleave. Between the two lists, the bin's
-/// pixel fragments (setup_triangle.h), under the deferred triangles' tie rule: each a
-/// depth test and a write, where its triangle as a record would have cost the setup of a
-/// small triangle's tiles (about 340 instructions a record on the Stanford dragon,
-/// callgrind). The rule makes their order irrelevant: the winner of a pixel is the nearest
-/// fragment, earliest in (instId, primId) order among equals, whatever came first. Called
-/// per worker thread on its own bin, with that thread's scratch.
+/// Rasterizes every triangle of bin `bin` into `vb` with the kernel table's ISA: a fragment
+/// replaces the stored one where nearer, or equally deep and earlier in (instId, primId)
+/// order, the contract's submission order. So the winner of every pixel is the nearest
+/// fragment, earliest in that order among equals, whatever order the triangles arrive in:
+/// the front end may defer, bin fragments, or submit draws out of instId order, and the
+/// buffer stays the same. The in-order list first, then the bin's pixel
+/// fragments (setup_triangle.h: each a depth test and a write, where its triangle as a
+/// record would have cost the setup of a small triangle's tiles, about 340 instructions a
+/// record on the Stanford dragon, callgrind), then the deferred triangles (BinGrid). What
+/// deferral buys: a deferred triangle cannot take a pixel whose stored key is above its
+/// own nearest key, so it skips a tile whose farthest stored key (its floor, computed once
+/// before the deferred list) is above that, and in the other tiles leaves those pixels out
+/// before the coverage test (a compare per row group). On a closed double-sided mesh that
+/// is most back faces: drawn after the front faces that hide them, where in submission
+/// order the two interleave. Called per worker thread on its own bin, with that thread's
+/// scratch.
 void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, VisibilityBuffer& vb,
                RasterScratch& scratch);
 

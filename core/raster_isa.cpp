@@ -115,9 +115,9 @@ constexpr int kSmallAreaPixels = 4;
 // How many triangles ahead rasterBin prefetches their records.
 constexpr uint32_t kPrefetchAhead = 8;
 
-// A deferred triangle's fragment at a depth tie (key == old) wins where the stored pixel's
-// triangle comes later in (instId, primId) order, the contract's submission order
-// (raster.h); never over the background, which an in-order pass never writes at a tie.
+// A fragment at a depth tie (key == old) wins where the stored pixel's triangle comes later
+// in (instId, primId) order, the contract's submission order (raster.h), whatever order the
+// two arrived in; never over the background (no triangle's key is -inf).
 TESSERA_FORCEINLINE bool winsTie(uint32_t inst, uint32_t prim, uint32_t oldInst, uint32_t oldPrim) {
     return oldInst != kNoId && (inst < oldInst || (inst == oldInst && prim < oldPrim));
 }
@@ -149,10 +149,8 @@ TESSERA_FORCEINLINE void smallTriangle(const RasterBinJob& job, const SetupTrian
             const int tx = bin.x0 + (x - bin.x0) / kTileSize * kTileSize;
             const int ty = bin.y0 + (y - bin.y0) / kTileSize * kTileSize;
             const double key = depthKeyAt(t, tx, ty, x, y);
-            const bool wins = kDeferred ? key > job.scratchDepth[i] ||
-                                              (key == job.scratchDepth[i] &&
-                                               winsTie(t, job.scratchInst[i], job.scratchPrim[i]))
-                                        : key > job.scratchDepth[i];
+            const bool wins = key > job.scratchDepth[i] ||
+                              (key == job.scratchDepth[i] && winsTie(t, job.scratchInst[i], job.scratchPrim[i]));
             if (wins) {
                 job.scratchDepth[i] = key;
                 job.scratchInst[i] = t.instId;
@@ -161,10 +159,9 @@ TESSERA_FORCEINLINE void smallTriangle(const RasterBinJob& job, const SetupTrian
         }
 }
 
-// One triangle into the bin's scratch, tile by tile. kDeferred: a triangle of the second
-// pass, which leaves out the pixels already nearer than all of it (before coverage: most
-// of a hidden back face's tiles then cost a compare per row group) and also wins ties
-// by winsTie.
+// One triangle into the bin's scratch, tile by tile; ties by winsTie. kDeferred: a triangle
+// of the second pass, which leaves out the pixels already nearer than all of it (before
+// coverage: most of a hidden back face's tiles then cost a compare per row group).
 template <bool kDeferred>
 TESSERA_FORCEINLINE void rasterTriangle(const RasterBinJob& job, const SetupTriangle& t, int tilesX,
                                         const GroupOffsets& o) {
@@ -228,17 +225,15 @@ TESSERA_FORCEINLINE void rasterTriangle(const RasterBinJob& job, const SetupTria
                 const vdoublex old = vdoublex::loadu(depth);
                 const vmaskx nearer = key > old;
                 vmaskx pass = vmaskx::fromBits(bits) & nearer;
-                if constexpr (kDeferred) {
-                    // Ties (neither nearer nor farther: keys are never NaN), lane by lane: rare.
-                    uint32_t ties = bits & movemask(~nearer & ~(key < old));
-                    if (ties) {
-                        uint32_t won = 0;
-                        for (; ties != 0; ties &= ties - 1) {
-                            const int l = __builtin_ctz(ties);
-                            if (winsTie(t, uint32_t(instOut[l]), uint32_t(primOut[l]))) won |= 1u << l;
-                        }
-                        pass = pass | vmaskx::fromBits(won);
+                // Ties (neither nearer nor farther: keys are never NaN), lane by lane: rare.
+                uint32_t ties = bits & movemask(~nearer & ~(key < old));
+                if (ties) {
+                    uint32_t won = 0;
+                    for (; ties != 0; ties &= ties - 1) {
+                        const int l = __builtin_ctz(ties);
+                        if (winsTie(t, uint32_t(instOut[l]), uint32_t(primOut[l]))) won |= 1u << l;
                     }
+                    pass = pass | vmaskx::fromBits(won);
                 }
                 storeu(depth, select(pass, key, old));
                 storeu(instOut, select(pass, inst, vintx::loadu(instOut)));

@@ -202,9 +202,11 @@ TEST(Raster, BinSizeDoesNotChangeTheImage) {
 }
 
 // The per-pixel model of the rules: exact edge test at the centre, the key of depthKeyAt (the
-// tile's double base, then the steps, then the clamp), strictly nearer replaces, in list
-// order. `ties`, where given, counts the covered centres whose key equals the stored one.
-VisibilityBuffer inOrderModel(const std::vector<SetupTriangle>& tris, int w, int h, size_t* ties = nullptr) {
+// tile's double base, then the steps, then the clamp); nearer replaces, and at equal depth
+// the triangle earlier in (instId, primId) order, the contract's submission order, whatever
+// the list order. `ties`, where given, counts the covered centres whose key equals the
+// stored one.
+VisibilityBuffer contractModel(const std::vector<SetupTriangle>& tris, int w, int h, size_t* ties = nullptr) {
     VisibilityBuffer want;
     want.resize(w, h);
     want.clear();
@@ -216,7 +218,9 @@ VisibilityBuffer inOrderModel(const std::vector<SetupTriangle>& tris, int w, int
                 const double key = depthKeyAt(t, x - x % kTileSize, y - y % kTileSize, x, y);
                 const size_t i = want.index(x, y);
                 if (ties) *ties += key == want.depthKey[i];
-                if (key > want.depthKey[i]) {
+                const bool earlier = want.instId[i] != kNoId &&
+                                     (t.instId < want.instId[i] || (t.instId == want.instId[i] && t.primId < want.primId[i]));
+                if (key > want.depthKey[i] || (key == want.depthKey[i] && earlier)) {
                     want.depthKey[i] = key;
                     want.instId[i] = t.instId;
                     want.primId[i] = t.primId;
@@ -228,8 +232,9 @@ VisibilityBuffer inOrderModel(const std::vector<SetupTriangle>& tris, int w, int
 // Dense meshes are mostly triangles of a pixel or two, which raster takes pixel by pixel,
 // next to the 8x8 tile path for the rest. Both must give, on every ISA and bin size, what
 // a per-pixel model of the rules gives: exact edge test at the centre, the key of
-// depthKeyAt (the tile's double base, then the steps, then the clamp), strictly nearer
-// replaces, in submission order.
+// depthKeyAt (the tile's double base, then the steps, then the clamp), nearer replaces,
+// ties to the earlier in (instId, primId) order: here instIds do not rise along the list
+// (i % 7), so list order alone would give some ties to the wrong triangle.
 TEST(Raster, SmallAndLargeTrianglesMatchAPerPixelModelOnEveryIsa) {
     std::mt19937 rng(99);
     const int w = 100, h = 72;
@@ -255,7 +260,7 @@ TEST(Raster, SmallAndLargeTrianglesMatchAPerPixelModelOnEveryIsa) {
     }
     ASSERT_GT(smallCount, 1000);
     // The model.
-    const VisibilityBuffer want = inOrderModel(tris, w, h);
+    const VisibilityBuffer want = contractModel(tris, w, h);
     size_t covered = 0;
     for (uint32_t id : want.instId) covered += id != kNoId;
     ASSERT_GT(covered, size_t(w * h / 2));
@@ -310,9 +315,10 @@ TEST(Raster, DeferredTrianglesGiveTheInOrderImageOnEveryIsa) {
         facing.resize(i + 1, uint8_t(Facing::Front));
         facing[i] = uint8_t(side(rng) == 0 ? Facing::Front : side(rng) == 0 ? Facing::Degenerate : Facing::Back);
     }
-    // The model: an in-order pass, strictly nearer replaces.
+    // The model: the contract's rule, which here (ids rise along the list) is an in-order
+    // pass where strictly nearer replaces.
     size_t ties = 0;
-    const VisibilityBuffer want = inOrderModel(tris, w, h, &ties);
+    const VisibilityBuffer want = contractModel(tris, w, h, &ties);
     ASSERT_GT(ties, size_t(2000));
     size_t deferred = 0, asFragments = 0;
     for (const SetupTriangle& t : tris) {
@@ -434,13 +440,18 @@ TEST(RasterDeferral, DeferredBackFacesWinTiesAgainstLaterTriangles) {
         // From either side, one of the two draws' triangles is all back faces.
         EXPECT_GE(with.stats.frontEnd.deferredEntries, with.stats.frontEnd.binEntries / 2 - 1);
     }
-    // Draws out of instId order: submission order is no longer (instId, primId) order, so
-    // nothing is deferred (and the draw submitted first keeps the ties).
+    // Draws out of instId order: the contract's submission order is still (instId, primId),
+    // so the draw of the lower instId keeps the ties, deferred or not.
     std::swap(s.draws[0], s.draws[1]);
     const CameraSetup camera = test::lookingAt({0.1, 0.05, -2.0}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
     const DeferralRun swapped = rasterizeWith(s, camera, true);
-    EXPECT_EQ(swapped.stats.frontEnd.deferredEntries, 0u);
+    EXPECT_GT(swapped.stats.frontEnd.deferredEntries, 0u);
     expectSameBuffers(swapped.vb, rasterizeWith(s, camera, false).vb, "draws out of instId order");
+    for (const uint32_t id : swapped.vb.instId) {
+        if (id != kNoId) {
+            ASSERT_EQ(id, first) << "draws out of instId order";
+        }
+    }
 }
 
 // Through the whole renderer: the same visibility buffer with the triangles of one or two
@@ -475,8 +486,8 @@ TEST(RasterFragments, RendererGivesTheSameVisibilityBufferWithAndWithout) {
 // which the contract gives to the first draw. Its triangles are about a pixel, so most are
 // pixel fragments; the second's are large, records drawn in the bins' first pass. The
 // first draw's fragments then come after the second draw's pixels and must win the ties
-// by the tie rule. With the draws out of instId order there are no fragments (and the
-// draw submitted first keeps the ties).
+// by the tie rule; and so they must with the draws out of instId order (the contract's
+// submission order is (instId, primId), not the order of the scene's draw list).
 TEST(RasterFragments, FragmentsTieAsTheirTrianglesWould) {
     scene::Scene s;
     s.materials.push_back(scene::Material{});
@@ -498,8 +509,9 @@ TEST(RasterFragments, FragmentsTieAsTheirTrianglesWould) {
     EXPECT_GT(covered, size_t(160 * 120 / 2));
     std::swap(s.draws[0], s.draws[1]);
     const DeferralRun swapped = rasterizeWith(s, camera, true);
-    EXPECT_EQ(swapped.stats.frontEnd.pixelFragments, 0u);
+    EXPECT_EQ(swapped.stats.frontEnd.pixelFragments, with.stats.frontEnd.pixelFragments);
     expectSameBuffers(swapped.vb, rasterizeWith(s, camera, true, 0, false).vb, "draws out of instId order");
+    expectSameBuffers(swapped.vb, with.vb, "draws out of instId order");
 }
 
 }  // namespace
