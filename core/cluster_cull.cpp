@@ -34,13 +34,14 @@ namespace {
 // Relative slack on quantities computed in double from float inputs (rounding ~1e-16).
 constexpr double kSlack = 1e-12;
 
-ClusterBounds boundsOf(const scene::Primitive& prim, uint32_t first, uint32_t end) {
+// The bounds of triangles [first, end) of the index list `indices` (3 per triangle).
+ClusterBounds boundsOf(const scene::Primitive& prim, const uint32_t* indices, uint32_t first, uint32_t end) {
     ClusterBounds b;
     glm::dvec3 lo(INFINITY), hi(-INFINITY), normalSum(0.0);
     double minArea2 = INFINITY, maxEdge = 0.0;
     bool any = false;
     for (uint32_t t = first; t < end; ++t) {
-        const uint32_t* idx = &prim.indices[size_t(t) * 3];
+        const uint32_t* idx = indices + size_t(t) * 3;
         if (idx[0] == idx[1] || idx[1] == idx[2] || idx[0] == idx[2]) continue;  // always dropped
         const glm::dvec3 p0(prim.positions[idx[0]]), p1(prim.positions[idx[1]]), p2(prim.positions[idx[2]]);
         const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
@@ -65,7 +66,7 @@ ClusterBounds boundsOf(const scene::Primitive& prim, uint32_t first, uint32_t en
     b.centre = (lo + hi) * 0.5;
     double radius = 0.0, cosAngle = 1.0;
     for (uint32_t t = first; t < end; ++t) {
-        const uint32_t* idx = &prim.indices[size_t(t) * 3];
+        const uint32_t* idx = indices + size_t(t) * 3;
         if (idx[0] == idx[1] || idx[1] == idx[2] || idx[0] == idx[2]) continue;
         const glm::dvec3 p0(prim.positions[idx[0]]), p1(prim.positions[idx[1]]), p2(prim.positions[idx[2]]);
         const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
@@ -90,24 +91,26 @@ glm::dvec3 row3(const glm::dmat4& m, int r) { return {m[0][r], m[1][r], m[2][r]}
 
 }  // namespace
 
-std::vector<ClusterBounds> clusterBoundsOf(const scene::Primitive& prim) {
+std::vector<ClusterBounds> clusterBoundsOf(const scene::Primitive& prim, const TriangleOrder* order) {
     const uint32_t n = prim.triangleCount();
+    const uint32_t* indices = order && !order->empty() ? order->indices.data() : prim.indices.data();
     std::vector<ClusterBounds> out((n + kClusterTriangles - 1) / kClusterTriangles);
     parallelFor(size_t(0), out.size(), [&](size_t c) {
         const uint32_t first = uint32_t(c) * kClusterTriangles;
-        out[c] = boundsOf(prim, first, std::min(n, first + kClusterTriangles));
+        out[c] = boundsOf(prim, indices, first, std::min(n, first + kClusterTriangles));
     });
     return out;
 }
 
-ClusterCulling buildClusterCulling(const scene::Scene& scene) {
+ClusterCulling buildClusterCulling(const scene::Scene& scene, const TriangleOrders* order) {
     ClusterCulling c;
+    c.order = order;
     c.perPrimitive.resize(scene.primitives.size());
     std::vector<bool> wanted(scene.primitives.size(), false);
     for (const scene::Draw& d : scene.draws)
         if (!scene.materialOf(d).doubleSided) wanted[d.primitive] = true;
     for (size_t p = 0; p < scene.primitives.size(); ++p)
-        if (wanted[p]) c.perPrimitive[p] = clusterBoundsOf(scene.primitives[p]);
+        if (wanted[p]) c.perPrimitive[p] = clusterBoundsOf(scene.primitives[p], order ? order->of(p) : nullptr);
     return c;
 }
 

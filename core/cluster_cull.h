@@ -15,6 +15,7 @@
 #include <glm/glm.hpp>
 
 #include "core/camera.h"
+#include "core/triangle_order.h"
 #include "scene/scene.h"
 
 namespace tessera {
@@ -35,12 +36,15 @@ struct ClusterBounds {
 
 /// The bounds of every cluster of every primitive a single-sided draw shows (empty for the
 /// others: no work for what culling never reads). Indexed [primitive][cluster].
+/// Clusters are 64 consecutive triangles of the front end's order: the primitive's own, or
+/// `order`'s (triangle_order.h), which the front end then must walk too.
 struct ClusterCulling {
     std::vector<std::vector<ClusterBounds>> perPrimitive;
+    const TriangleOrders* order = nullptr;  // the order the bounds were built for
 };
-ClusterCulling buildClusterCulling(const scene::Scene& scene);
-/// One primitive's clusters (exposed for tests).
-std::vector<ClusterBounds> clusterBoundsOf(const scene::Primitive& prim);
+ClusterCulling buildClusterCulling(const scene::Scene& scene, const TriangleOrders* order = nullptr);
+/// One primitive's clusters, of its own order or of `order` (exposed for tests).
+std::vector<ClusterBounds> clusterBoundsOf(const scene::Primitive& prim, const TriangleOrder* order = nullptr);
 
 /// One draw's constants for the test below in one frame: the double object-to-clip matrix
 /// stage 1 transforms with, the eye in object space, and the screen scale. `enabled` is false

@@ -39,9 +39,11 @@ class ChunkSetup {
 public:
     ChunkSetup(const scene::Scene& scene, const FrameGeometry& g, const ClipPlanes& planes,
                const KernelTable& kernels, const ClusterBounds* clusters, const ClusterCullFrame& cullFrame,
-               Chunk& chunk)
+               const TriangleOrder* order, Chunk& chunk)
         : draw_(scene.draws[chunk.draw]),
           prim_(scene.primitives[draw_.primitive]),
+          indices_(order ? order->indices.data() : prim_.indices.data()),
+          primIds_(order ? order->primIdOf.data() : nullptr),
           material_(scene.materialOf(draw_)),
           clip_(g.posClip[chunk.draw]),
           snapped_(g.snapped[chunk.draw]),
@@ -91,7 +93,8 @@ private:
             return;
         }
         SetupClassifyJob job;
-        job.indices = prim_.indices.data();
+        job.indices = indices_;
+        job.primIds = primIds_;
         job.first = first;
         job.count = end - first;
         job.outcode = outcode_.data();
@@ -130,8 +133,10 @@ private:
     // Stages 2-3 of one triangle, the scalar way: the rejects that need no setup, the
     // facing (culling uses that of the whole original triangle, facing.h), then setup of
     // an unclipped triangle or the clipper. The classifier kernel makes the same decisions.
-    void assemble(uint32_t t) {
-        const uint32_t* idx = &prim_.indices[size_t(t) * 3];
+    // `position`: in the front end's order (triangle_order.h).
+    void assemble(uint32_t position) {
+        const uint32_t* idx = indices_ + size_t(position) * 3;
+        const uint32_t t = primIds_ ? primIds_[position] : position;
         if (idx[0] == idx[1] || idx[1] == idx[2] || idx[0] == idx[2]) return;  // zero area
         // Trivial reject: all three vertices beyond the same frustum plane.
         const uint32_t o0 = outcode_[idx[0]], o1 = outcode_[idx[1]], o2 = outcode_[idx[2]];
@@ -162,8 +167,9 @@ private:
         const size_t base = out.size();
         out.resize(base + count);  // unwritten (front_end.h): the kernel writes them
         SetupRecordsJob job;
-        job.indices = prim_.indices.data();
+        job.indices = indices_;
         job.indexCount = prim_.indices.size();
+        job.primIds = primIds_;
         job.triangles = triangles;
         job.count = count;
         job.snapped = snapped_.data();
@@ -185,7 +191,7 @@ private:
         fragments.resize(fragmentBase + fragmentCount);
     }
 
-    // Stage 3 of an unclipped triangle: edges and box first, so that a triangle covering
+    // Stage 3 of an unclipped triangle (primId t): edges and box first, so that a triangle covering
     // no pixel centre costs no depth-plane solve; built in place in the chunk's array.
     void setupUnclipped(uint32_t t, const uint32_t* idx) {
         const SubpixelXY s[3] = {snapped_[idx[0]], snapped_[idx[1]], snapped_[idx[2]]};
@@ -238,6 +244,8 @@ private:
 
     const scene::Draw& draw_;
     const scene::Primitive& prim_;
+    const uint32_t* const indices_;  // prim_'s index list in the front end's order
+    const uint32_t* const primIds_;  // each position's primId; null: the position is the primId
     const scene::Material& material_;
     const std::span<const glm::vec4> clip_;
     const std::vector<SubpixelXY>& snapped_;
@@ -260,6 +268,8 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
                  FrontEndScratch& scratch, BinGrid& grid, FrontEndStats* stats,
                  const KernelTable* kernels, const ClusterCulling* clusters, FrontEndOptions options) {
     const KernelTable& kernel = kernels ? *kernels : selectKernels();
+    // Bounds of clusters of another order than the one walked would cull the wrong triangles.
+    if (clusters && clusters->order != options.order) clusters = nullptr;
     const ClipPlanes planes = makeClipPlanes(g.camera.znear, g.camera.infiniteFar() ? 0.0 : g.camera.zfar,
                                              g.camera.width, g.camera.height);
     // Deferral and fragments reorder a bin's triangles; raster's tie rule compares (instId,
@@ -298,7 +308,9 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
         const scene::Draw& draw = scene.draws[chunks[i].draw];
         const ClusterBounds* bounds =
             cullFrames[chunks[i].draw].enabled ? clusters->perPrimitive[draw.primitive].data() : nullptr;
-        ChunkSetup(scene, g, planes, kernel, bounds, cullFrames[chunks[i].draw], chunks[i]).run();
+        ChunkSetup(scene, g, planes, kernel, bounds, cullFrames[chunks[i].draw],
+                   options.order ? options.order->of(draw.primitive) : nullptr, chunks[i])
+            .run();
         ThreadBinLists& bins = scratch.bins[i];
         bins.clear();
         // Stage 1's facing table exists for double-sided draws only.

@@ -97,7 +97,8 @@ inline constexpr uint32_t kSurvivorScalar = 0x80000000u;
 /// its index list and stage 1's per-vertex outcodes and snapped positions. The draw has
 /// fewer than 2^29 triangles and vertices (indices are gathered in int32).
 struct SetupClassifyJob {
-    const uint32_t* indices;     // the draw's index list, 3 per triangle
+    const uint32_t* indices;     // the draw's index list in front-end order (triangle_order.h),
+                                 // 3 per triangle; "triangle" below is a position in it
     uint32_t first, count;
     const uint32_t* outcode;     // per vertex (clip.h)
     bool noOutcodes = false;     // every vertex of the draw has outcode 0: `outcode` is not read
@@ -113,8 +114,10 @@ struct SetupClassifyJob {
     // mesh's survivors are a sparse few, so no hardware prefetcher sees them coming).
     const float* clip = nullptr;
     // Optional: where set, the Facing (facing.h) of each survivor it decided the facing of
-    // (those without kSurvivorScalar), at facing[triangle].
+    // (those without kSurvivorScalar), at facing[primId], the table being in primId order.
     uint8_t* facing = nullptr;
+    // The primId of each position (TriangleOrder::primIdOf); null: the position is the primId.
+    const uint32_t* primIds = nullptr;
 };
 using SetupClassifyFn = void (*)(const SetupClassifyJob& job);
 
@@ -124,10 +127,12 @@ using SetupClassifyFn = void (*)(const SetupClassifyJob& job);
 /// depthPlaneOf and key bounds give, and like it dropping a triangle seen edge-on. The draw
 /// has fewer than 2^29 vertices (clip coordinates are gathered at 4 * vertex, in int32).
 struct SetupRecordsJob {
-    const uint32_t* indices;     // the draw's index list, 3 per triangle
+    const uint32_t* indices;     // the draw's index list in front-end order, 3 per triangle
     size_t indexCount = 0;       // its length (0: unknown; the kernel then gathers indices)
-    const uint32_t* triangles;   // triangle numbers, in order
+    const uint32_t* triangles;   // triangle positions in `indices`, in order
     uint32_t count;
+    const uint32_t* primIds = nullptr;  // each position's primId, written into records and
+                                        // fragments (null: the position is the primId)
     const SubpixelXY* snapped;   // per vertex
     const float* clip;           // per vertex x y z w (stage 1)
     int width, height;           // viewport, pixels

@@ -41,8 +41,8 @@ struct RasterScratch {
 /// replaces the stored one where nearer, or equally deep and earlier in (instId, primId)
 /// order, the contract's submission order. So the winner of every pixel is the nearest
 /// fragment, earliest in that order among equals, whatever order the triangles arrive in:
-/// the front end may defer, bin fragments, or submit draws out of instId order, and the
-/// buffer stays the same. The in-order list first, then the bin's pixel
+/// the front end may walk a mesh in its own order (triangle_order.h), defer, or bin
+/// fragments, and the buffer stays the same. The in-order list first, then the bin's pixel
 /// fragments (setup_triangle.h: each a depth test and a write, where its triangle as a
 /// record would have cost the setup of a small triangle's tiles, about 340 instructions a
 /// record on the Stanford dragon, callgrind), then the deferred triangles (BinGrid). What

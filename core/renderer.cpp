@@ -44,7 +44,8 @@ Renderer::Renderer(const scene::Scene& scene, const RenderOptions& options)
     if (options_.binSize <= 0 || options_.binSize % kTileSize != 0)
         throw std::invalid_argument("bin size must be a positive multiple of " +
                                     std::to_string(kTileSize));
-    if (options_.clusterCulling) clusters_ = buildClusterCulling(scene_);
+    if (options_.spatialOrder) orders_ = spatialOrders(scene_);
+    if (options_.clusterCulling) clusters_ = buildClusterCulling(scene_, options_.spatialOrder ? &orders_ : nullptr);
     if (options_.insideView) boxes_ = positionBoxes(scene_);
 }
 
@@ -83,7 +84,8 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     const auto t1 = std::chrono::steady_clock::now();
     runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_,
                 options_.clusterCulling ? &clusters_ : nullptr,
-                FrontEndOptions{options_.deferBackFaces, options_.pixelFragments, &geometry_.facing});
+                FrontEndOptions{options_.deferBackFaces, options_.pixelFragments, &geometry_.facing,
+                                options_.spatialOrder ? &orders_ : nullptr});
     local.frontEndMs = msSince(t1);
 
     const auto t2 = std::chrono::steady_clock::now();

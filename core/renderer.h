@@ -15,6 +15,7 @@
 #include "core/kernels.h"
 #include "core/raster.h"
 #include "core/shade_data_build.h"
+#include "core/triangle_order.h"
 #include "core/vertex_stage.h"
 #include "scene/scene.h"
 
@@ -32,6 +33,8 @@ struct RenderOptions {
                                      // the same image; false to measure the saving)
     bool insideView = true;          // stage 1 skips the outcode tests of draws wholly in
                                      // view (inside_view.h; exact likewise)
+    bool spatialOrder = true;        // the front end walks each mesh's triangles along a
+                                     // Morton curve (triangle_order.h; exact likewise)
     bool deferBackFaces = true;      // raster double-sided back faces last, past a depth
                                      // floor per tile (raster.h; exact likewise)
     bool pixelFragments = true;      // triangles of one or two pixel centres binned as
@@ -74,7 +77,9 @@ private:
     RenderOptions options_;
     FrameGeometry geometry_;
     bool facingWhole_ = true;  // geometry_.facing has every entry of this frame (geometry())
-    ClusterCulling clusters_;  // built once, for single-sided draws (options_.clusterCulling)
+    TriangleOrders orders_;    // built once, per primitive (options_.spatialOrder)
+    ClusterCulling clusters_;  // built once, for single-sided draws (options_.clusterCulling),
+                               // of the order the front end walks
     std::vector<PositionBox> boxes_;  // built once, per primitive (options_.insideView)
     FrontEndScratch frontEnd_;
     BinGrid grid_;

@@ -199,8 +199,11 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
         const int l = __builtin_ctz(bits);
         const bool toScalarPath = (scalarBits >> l) & 1u;
         job.survivor[r.survivors++] = (first + uint32_t(l)) | (toScalarPath ? kSurvivorScalar : 0u);
-        if (job.facing && !toScalarPath)
-            job.facing[first + uint32_t(l)] = uint8_t((backBits >> l) & 1u ? Facing::Back : Facing::Front);
+        if (job.facing && !toScalarPath) {
+            const uint32_t position = first + uint32_t(l);
+            job.facing[job.primIds ? job.primIds[position] : position] =
+                uint8_t((backBits >> l) & 1u ? Facing::Back : Facing::Front);
+        }
     }
     if (job.clip && keepBits) {  // the records kernel's clip rows (kernels.h)
         alignas(64) int32_t vertex[3][kLanes];
@@ -379,10 +382,11 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     uint32_t fragments = job.fragments ? *job.fragmentCount : 0;
     for (uint32_t bits = movemask(ok); bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
+        const uint32_t primId = job.primIds ? job.primIds[uint32_t(triBuf[l])] : uint32_t(triBuf[l]);
         if ((fragmentBits >> l) & 1u) {
             for (int j = 0; j < fragmentCount[l]; ++j)
                 job.fragments[fragments++] = {fragmentKey[j][l], fragmentX[j][l], fragmentY[j][l], job.instId,
-                                              uint32_t(triBuf[l])};
+                                              primId};
             continue;
         }
         SetupTriangle& t = job.out[written++];
@@ -393,7 +397,7 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
         t.bbox = {box[0][l], box[1][l], box[2][l], box[3][l]};
         t.depth = {plane[0][l], plane[1][l], plane[2][l], plane[3][l], plane[4][l]};
         t.instId = job.instId;
-        t.primId = uint32_t(triBuf[l]);
+        t.primId = primId;
     }
     if (job.fragments) *job.fragmentCount = fragments;
 }
