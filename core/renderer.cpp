@@ -44,8 +44,8 @@ Renderer::Renderer(const scene::Scene& scene, const RenderOptions& options)
     if (options_.binSize <= 0 || options_.binSize % kTileSize != 0)
         throw std::invalid_argument("bin size must be a positive multiple of " +
                                     std::to_string(kTileSize));
-    if (options_.spatialOrder) orders_ = spatialOrders(scene_);
-    if (options_.clusterCulling) clusters_ = buildClusterCulling(scene_, options_.spatialOrder ? &orders_ : nullptr);
+    if (options_.spatialOrder.value_or(true)) orders_ = spatialOrders(scene_, options_.spatialOrder.has_value());
+    if (options_.clusterCulling) clusters_ = buildClusterCulling(scene_, &orders_);
     if (options_.insideView) boxes_ = positionBoxes(scene_);
 }
 
@@ -85,7 +85,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_,
                 options_.clusterCulling ? &clusters_ : nullptr,
                 FrontEndOptions{options_.deferBackFaces, options_.pixelFragments, &geometry_.facing,
-                                options_.spatialOrder ? &orders_ : nullptr});
+                                &orders_});
     local.frontEndMs = msSince(t1);
 
     const auto t2 = std::chrono::steady_clock::now();

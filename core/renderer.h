@@ -33,8 +33,9 @@ struct RenderOptions {
                                      // the same image; false to measure the saving)
     bool insideView = true;          // stage 1 skips the outcode tests of draws wholly in
                                      // view (inside_view.h; exact likewise)
-    bool spatialOrder = true;        // the front end walks each mesh's triangles along a
-                                     // Morton curve (triangle_order.h; exact likewise)
+    std::optional<bool> spatialOrder;  // the front end walks meshes' triangles along a
+                                       // Morton curve: forced on or off (else where it
+                                       // narrows clusters, triangle_order.h; exact likewise)
     bool deferBackFaces = true;      // raster double-sided back faces last, past a depth
                                      // floor per tile (raster.h; exact likewise)
     bool pixelFragments = true;      // triangles of one or two pixel centres binned as

@@ -74,11 +74,44 @@ TriangleOrder spatialOrderOf(const scene::Primitive& prim) {
     return order;
 }
 
-TriangleOrders spatialOrders(const scene::Scene& scene) {
+double runSpread(const scene::Primitive& prim, const uint32_t* indices) {
+    const uint32_t n = prim.triangleCount();
+    const size_t runs = (size_t(n) + kMinOrderedTriangles - 1) / kMinOrderedTriangles;
+    if (runs == 0) return 0.0;
+    std::vector<double> diagonal(runs, 0.0);
+    parallelFor(size_t(0), runs, [&](size_t r) {
+        glm::dvec3 lo(INFINITY), hi(-INFINITY);
+        const uint32_t end = std::min<uint32_t>(n, uint32_t(r + 1) * kMinOrderedTriangles);
+        for (uint32_t t = uint32_t(r) * kMinOrderedTriangles; t < end; ++t)
+            for (int k = 0; k < 3; ++k) {
+                const uint32_t v = indices[size_t(t) * 3 + size_t(k)];
+                if (v >= prim.positions.size()) continue;
+                const glm::dvec3 p(prim.positions[v]);
+                if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+                lo = glm::min(lo, p);
+                hi = glm::max(hi, p);
+            }
+        if (lo.x <= hi.x) diagonal[r] = glm::length(hi - lo);
+    });
+    double sum = 0.0;  // in run order: one answer for any schedule
+    for (const double d : diagonal) sum += d;
+    return sum / double(runs);
+}
+
+TriangleOrders spatialOrders(const scene::Scene& scene, bool always) {
     TriangleOrders orders;
     orders.perPrimitive.resize(scene.primitives.size());
     // Primitives one after another, each sorted on the pool (one big mesh is the common case).
-    for (size_t p = 0; p < scene.primitives.size(); ++p) orders.perPrimitive[p] = spatialOrderOf(scene.primitives[p]);
+    for (size_t p = 0; p < scene.primitives.size(); ++p) {
+        const scene::Primitive& prim = scene.primitives[p];
+        TriangleOrder order = spatialOrderOf(prim);
+        if (order.empty()) continue;
+        if (!always) {
+            const double stored = runSpread(prim, prim.indices.data()), curve = runSpread(prim, order.indices.data());
+            if (!(stored >= kMinSpreadGain * curve)) continue;
+        }
+        orders.perPrimitive[p] = std::move(order);
+    }
     return orders;
 }
 

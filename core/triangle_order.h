@@ -38,14 +38,28 @@ struct TriangleOrders {
 };
 
 /// Primitives of at most this many triangles keep their order: one cluster (cluster_cull.h)
-/// or less, nothing to gain.
+/// or less, nothing to gain. Also the run length runSpread measures (a cluster's).
 inline constexpr uint32_t kMinOrderedTriangles = 64;
+
+/// How far runs of kMinOrderedTriangles consecutive triangles of `indices` (3 per
+/// triangle, into prim's positions) spread: the mean diagonal of their position boxes.
+double runSpread(const scene::Primitive& prim, const uint32_t* indices);
+
+/// Where a primitive's stored order is already coherent (grids and UV spheres stored row
+/// by row, whose runs are strips a few times longer than the curve's patches), walking it
+/// as stored is as fast or faster: its vertex rows stream in order, which the hardware
+/// prefetchers follow. So the curve is taken only where the stored runs spread at least
+/// this many times wider than the curve's: measured (README, `--spatial-order`), the
+/// Stanford dragon (16x) and bunny (9.5x) gain 4-5% and 3-4% a frame, the 4M height field
+/// (3.6x) and MetalRough's UV spheres (2.9x) lose 6% and 2%, the 1M sphere (1.6x) neither.
+inline constexpr double kMinSpreadGain = 5.0;
 
 /// The Morton order of the primitive's triangle centroids (21 bits an axis over the box of
 /// its finite positions; a non-finite centroid sorts as the box's low corner), ties in
 /// primId order. Empty at kMinOrderedTriangles triangles or fewer.
 TriangleOrder spatialOrderOf(const scene::Primitive& prim);
-/// Every primitive's spatial order, built on the pool.
-TriangleOrders spatialOrders(const scene::Scene& scene);
+/// Every primitive's spatial order, built on the pool; unless `always`, only those that
+/// narrow the runs kMinSpreadGain times (the others empty: walked as stored).
+TriangleOrders spatialOrders(const scene::Scene& scene, bool always = false);
 
 }  // namespace tessera

@@ -78,7 +78,12 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--generic-shading") o.render.specialise = false;
         else if (a == "--no-cluster-culling") o.render.clusterCulling = false;
         else if (a == "--no-inside-view") o.render.insideView = false;
-        else if (a == "--no-spatial-order") o.render.spatialOrder = false;
+        else if (a == "--spatial-order") {
+            const std::string v = value();
+            if (v != "on" && v != "off" && v != "auto")
+                throw UsageError("--spatial-order: expected on, off or auto, got '" + v + "'");
+            o.render.spatialOrder = v == "auto" ? std::nullopt : std::optional<bool>(v == "on");
+        }
         else if (a == "--no-deferred-back-faces") o.render.deferBackFaces = false;
         else if (a == "--no-pixel-fragments") o.render.pixelFragments = false;
         else if (a == "--shade-prefetch") {

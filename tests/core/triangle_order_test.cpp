@@ -134,7 +134,7 @@ TEST(TriangleOrder, IsAPermutationThatKeepsEveryTriangle) {
     EXPECT_FALSE(spatialOrderOf(small).empty());
     scene::Scene s = sceneOf(scene::makeCube(), false);
     scene::addMesh(s, scene::makeSphere(20, 20));
-    const TriangleOrders all = spatialOrders(s);
+    const TriangleOrders all = spatialOrders(s, true);
     ASSERT_EQ(all.perPrimitive.size(), 2u);
     EXPECT_EQ(all.of(0), nullptr);
     ASSERT_NE(all.of(1), nullptr);
@@ -165,6 +165,7 @@ TEST(TriangleOrder, TurnsAShuffledMeshIntoCompactClusters) {
     Renderer(s, options).rasterize(camera, with, &ordered);
     options.spatialOrder = false;
     Renderer(s, options).rasterize(camera, without, &plain);
+    ASSERT_NE(spatialOrders(s).of(0), nullptr);  // the default takes the curve here
     expectSameBuffers(with, without, "shuffled sphere");
     const double n = double(plain.frontEnd.trianglesIn);
     EXPECT_GT(double(ordered.frontEnd.clusterCulled), 0.4 * n);
@@ -172,6 +173,36 @@ TEST(TriangleOrder, TurnsAShuffledMeshIntoCompactClusters) {
     // Culled whole or one by one, the same triangles reach setup.
     EXPECT_EQ(ordered.frontEnd.setupTriangles, plain.frontEnd.setupTriangles);
     EXPECT_EQ(ordered.frontEnd.pixelFragments, plain.frontEnd.pixelFragments);
+}
+
+// The default takes the curve only where it narrows the runs of 64 triangles (clusters)
+// kMinSpreadGain times: on a scanned mesh and a shuffled one, not on meshes stored row by
+// row; `always` takes it everywhere.
+TEST(TriangleOrder, TakesTheCurveWhereTheStoredOrderIsIncoherent) {
+    const scene::Scene bunny =
+        scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/StanfordBunny/stanford-bunny.glb");
+    const scene::Scene rows = scene::makeBuiltinScene("heightfield:200000");
+    const scene::Scene sphere = sceneOf(scene::makeSphere(100, 150), false);
+    const scene::Scene mixed = sceneOf(shuffled(scene::makeSphere(100, 150), 2), false);
+    auto gain = [](const scene::Scene& s) {
+        const scene::Primitive& p = s.primitives[0];
+        return runSpread(p, p.indices.data()) / runSpread(p, spatialOrderOf(p).indices.data());
+    };
+    EXPECT_GT(gain(bunny), kMinSpreadGain);
+    EXPECT_GT(gain(mixed), kMinSpreadGain);
+    EXPECT_LT(gain(rows), kMinSpreadGain);
+    EXPECT_GT(gain(rows), 1.0);  // the curve is still tighter, just not enough
+    EXPECT_LT(gain(sphere), kMinSpreadGain);
+    EXPECT_NE(spatialOrders(bunny).of(0), nullptr);
+    EXPECT_NE(spatialOrders(mixed).of(0), nullptr);
+    EXPECT_EQ(spatialOrders(rows).of(0), nullptr);
+    EXPECT_EQ(spatialOrders(sphere).of(0), nullptr);
+    EXPECT_NE(spatialOrders(rows, true).of(0), nullptr);
+    // The spread itself: one run of a unit right triangle's 64 copies spans the diagonal.
+    scene::Primitive one;
+    one.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    for (int i = 0; i < 64; ++i) one.indices.insert(one.indices.end(), {0u, 1u, 2u});
+    EXPECT_DOUBLE_EQ(runSpread(one, one.indices.data()), std::sqrt(2.0));
 }
 
 // Front end and raster of one scene with the given order (null: the scene's own), every
@@ -265,8 +296,8 @@ std::vector<CameraSetup> camerasAround(const scene::Scene& s, int width, int hei
     return out;
 }
 
-// The whole renderer, with and without the order: the same visibility buffer (ids and
-// depth bits) on every ISA, from inside the bounds (near-plane clipping) to far away
+// The whole renderer, with the order forced on and off: the same visibility buffer (ids
+// and depth bits) on every ISA, from inside the bounds (near-plane clipping) to far away
 // (triangles far below a pixel), on 1 and 2 threads, on the Stanford bunny, MetalRough's
 // double-sided spheres, a shuffled sphere and the height field.
 TEST(TriangleOrder, RendererGivesTheSameVisibilityBufferWithAndWithout) {

@@ -84,6 +84,8 @@ TEST_F(ValidateCommand, TextReportAndUsageErrors) {
     EXPECT_EQ(runTessera("compare only-one.exr 2>/dev/null").exitCode, 2);
     EXPECT_EQ(runTessera("bench builtin:cube --shade-prefetch maybe 2>/dev/null").exitCode, 2);
     EXPECT_EQ(runTessera("bench builtin:cube --width 64 --height 48 --frames 1 --shade-prefetch on -q").exitCode, 0);
+    EXPECT_EQ(runTessera("bench builtin:cube --spatial-order always 2>/dev/null").exitCode, 2);
+    EXPECT_EQ(runTessera("bench builtin:sphere:2000 --width 64 --height 48 --frames 1 --spatial-order on -q").exitCode, 0);
 }
 
 TEST_F(ValidateCommand, CompareOfTheTwoBackendsPasses) {
