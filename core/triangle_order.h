@@ -1,16 +1,18 @@
 // SPDX-License-Identifier: Apache-2.0
 //
-// triangle_order.h — the order in which the front end walks a primitive's triangles: along
-// a Morton curve through their centroids, so that consecutive triangles are neighbours on
-// the surface. Scanned meshes are stored in scan order (the Stanford dragon's 64-triangle
-// clusters are strips across the model, whose normals spread too far for cluster_cull.h to
-// drop more than 1.4% of them); along the curve a cluster is a compact patch, a back-facing
-// one is dropped whole, and a chunk's records, a bin's list and the vertex rows they read
-// stay close in memory. Triangles keep their primIds (the contract's identity): the front
-// end writes primIdOf[position] into every record and fragment, and raster's depth test
-// breaks ties by (instId, primId), not by arrival (raster.h), so the visibility buffer is
-// bit for bit the one of the scene's own order (tests/core/triangle_order_test.cpp).
-// Built once per scene, on the pool; read by the front end every frame.
+// triangle_order.h — the order in which the front end walks a primitive's triangles: where
+// the stored order is incoherent, along a Morton curve through their centroids, so that
+// consecutive triangles are neighbours on the surface. Scanned meshes are stored in scan
+// order (the Stanford dragon's 64-triangle clusters are strips across the model, whose
+// normals spread too far for cluster_cull.h: it drops 192 of the 871k triangles at 1080p,
+// 8,960 along the curve); along the curve a cluster is a compact patch, and a chunk's
+// records, a bin's list and the vertex rows they read stay close in memory. Meshes stored
+// row by row keep their order (kMinSpreadGain says why). Triangles keep their primIds (the
+// contract's identity): the front end writes primIdOf[position] into every record,
+// fragment and facing entry, and raster's depth test breaks ties by (instId, primId), not
+// by arrival (raster.h), so the visibility buffer is bit for bit the one of the scene's
+// own order (tests/core/triangle_order_test.cpp). Built once per scene, on the pool; read
+// by the front end every frame.
 #pragma once
 
 #include <cstdint>
