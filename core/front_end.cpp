@@ -272,10 +272,6 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
     if (clusters && clusters->order != options.order) clusters = nullptr;
     const ClipPlanes planes = makeClipPlanes(g.camera.znear, g.camera.infiniteFar() ? 0.0 : g.camera.zfar,
                                              g.camera.width, g.camera.height);
-    // Deferral and fragments reorder a bin's triangles; raster's tie rule compares (instId,
-    // primId), the contract's submission order, so the image is the same in any draw order.
-    const bool deferBackFaces = options.deferBackFaces;
-    const bool pixelFragments = options.pixelFragments;
     size_t chunkCount = 0;
     for (const scene::Draw& d : scene.draws)
         chunkCount += (scene.primitives[d.primitive].triangleCount() + kChunkTriangles - 1) / kChunkTriangles;
@@ -291,7 +287,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
                               : nullptr;
         for (uint32_t first = 0; first < n; first += kChunkTriangles)
             chunks.push_back(Chunk{d, first, std::min(kChunkTriangles, n - first), scratch.setup[chunks.size()],
-                                   scratch.fragments[chunks.size()], pixelFragments, facing, {}});
+                                   scratch.fragments[chunks.size()], options.pixelFragments, facing, {}});
     }
     grid.reset(g.camera.width, g.camera.height, binSize);
     // Per draw, the cluster test's constants (none where the scene has no bounds for it).
@@ -314,7 +310,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
         ThreadBinLists& bins = scratch.bins[i];
         bins.clear();
         // Stage 1's facing table exists for double-sided draws only.
-        const uint8_t* facing = deferBackFaces && chunks[i].draw < g.facing.size() && !g.facing[chunks[i].draw].empty()
+        const uint8_t* facing = options.deferBackFaces && chunks[i].draw < g.facing.size() && !g.facing[chunks[i].draw].empty()
                                     ? g.facing[chunks[i].draw].data()
                                     : nullptr;
         binTriangles(grid, chunks[i].out.data(), 0, uint32_t(chunks[i].out.size()), bins, facing);

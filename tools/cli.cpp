@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "scene/gltf_loader.h"
@@ -40,6 +41,13 @@ glm::dvec3 parseVec3(const std::string& flag, const std::string& text) {
     if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
         throw UsageError(flag + ": expected x,y,z with three finite numbers, got '" + text + "'");
     return {v[0], v[1], v[2]};
+}
+
+// on / off force a switch; auto (nullopt) leaves it to the renderer.
+std::optional<bool> parseOnOffAuto(const std::string& flag, const std::string& text) {
+    if (text != "on" && text != "off" && text != "auto")
+        throw UsageError(flag + ": expected on, off or auto, got '" + text + "'");
+    return text == "auto" ? std::nullopt : std::optional<bool>(text == "on");
 }
 
 }  // namespace
@@ -78,20 +86,10 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--generic-shading") o.render.specialise = false;
         else if (a == "--no-cluster-culling") o.render.clusterCulling = false;
         else if (a == "--no-inside-view") o.render.insideView = false;
-        else if (a == "--spatial-order") {
-            const std::string v = value();
-            if (v != "on" && v != "off" && v != "auto")
-                throw UsageError("--spatial-order: expected on, off or auto, got '" + v + "'");
-            o.render.spatialOrder = v == "auto" ? std::nullopt : std::optional<bool>(v == "on");
-        }
+        else if (a == "--spatial-order") o.render.spatialOrder = parseOnOffAuto(a, value());
         else if (a == "--no-deferred-back-faces") o.render.deferBackFaces = false;
         else if (a == "--no-pixel-fragments") o.render.pixelFragments = false;
-        else if (a == "--shade-prefetch") {
-            const std::string v = value();
-            if (v != "on" && v != "off" && v != "auto")
-                throw UsageError("--shade-prefetch: expected on, off or auto, got '" + v + "'");
-            o.render.shadePrefetch = v == "auto" ? std::nullopt : std::optional<bool>(v == "on");
-        }
+        else if (a == "--shade-prefetch") o.render.shadePrefetch = parseOnOffAuto(a, value());
         else if (a == "--json") {
             o.json = true;
             if (i + 1 < argc && argv[i + 1][0] != '-') o.jsonPath = argv[++i];

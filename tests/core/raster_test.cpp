@@ -360,13 +360,6 @@ DeferralRun rasterizeWith(const scene::Scene& s, const CameraSetup& camera, bool
     return r;
 }
 
-void expectSameBuffers(const VisibilityBuffer& a, const VisibilityBuffer& b, const std::string& what) {
-    EXPECT_EQ(a.instId, b.instId) << what;
-    EXPECT_EQ(a.primId, b.primId) << what;
-    ASSERT_EQ(a.depthKey.size(), b.depthKey.size()) << what;
-    EXPECT_EQ(std::memcmp(a.depthKey.data(), b.depthKey.data(), a.depthKey.size() * sizeof(double)), 0) << what;
-}
-
 // Cameras at each distance (in bounding radii) from the scene's centre, from directions and
 // image widths that change with each, looking at the centre.
 std::vector<std::pair<double, CameraSetup>> camerasAround(const scene::Scene& s, std::initializer_list<double> radii) {
@@ -398,8 +391,8 @@ TEST(RasterDeferral, RendererGivesTheSameVisibilityBufferWithAndWithout) {
             const DeferralRun with = rasterizeWith(s, camera, true),
                               without = rasterizeWith(s, camera, false, 0, false);
             const std::string what = s.sourcePath + " at " + std::to_string(d) + " radii";
-            expectSameBuffers(with.vb, without.vb, what);
-            expectSameBuffers(rasterizeWith(s, camera, true, 1).vb, without.vb, what + ", 1 thread");
+            test::expectSameBuffers(with.vb, without.vb, what);
+            test::expectSameBuffers(rasterizeWith(s, camera, true, 1).vb, without.vb, what + ", 1 thread");
             EXPECT_EQ(without.stats.frontEnd.deferredEntries, 0u);
             EXPECT_EQ(rasterizeWith(s, camera, true, 0, false).stats.frontEnd.binEntries,
                       without.stats.frontEnd.binEntries)
@@ -429,7 +422,7 @@ TEST(RasterDeferral, DeferredBackFacesWinTiesAgainstLaterTriangles) {
     for (const double z : {2.0, -2.0}) {
         const CameraSetup camera = test::lookingAt({0.1, 0.05, z}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
         const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, false);
-        expectSameBuffers(with.vb, without.vb, "z = " + std::to_string(z));
+        test::expectSameBuffers(with.vb, without.vb, "z = " + std::to_string(z));
         size_t covered = 0;
         for (const uint32_t id : with.vb.instId) {
             if (id == kNoId) continue;
@@ -446,7 +439,7 @@ TEST(RasterDeferral, DeferredBackFacesWinTiesAgainstLaterTriangles) {
     const CameraSetup camera = test::lookingAt({0.1, 0.05, -2.0}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
     const DeferralRun swapped = rasterizeWith(s, camera, true);
     EXPECT_GT(swapped.stats.frontEnd.deferredEntries, 0u);
-    expectSameBuffers(swapped.vb, rasterizeWith(s, camera, false).vb, "draws out of instId order");
+    test::expectSameBuffers(swapped.vb, rasterizeWith(s, camera, false).vb, "draws out of instId order");
     for (const uint32_t id : swapped.vb.instId) {
         if (id != kNoId) {
             ASSERT_EQ(id, first) << "draws out of instId order";
@@ -470,9 +463,9 @@ TEST(RasterFragments, RendererGivesTheSameVisibilityBufferWithAndWithout) {
         for (const auto& [d, camera] : camerasAround(s, {0.4, 1.3, 3.0, 9.0})) {
             const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, true, 0, false);
             const std::string what = s.sourcePath + " at " + std::to_string(d) + " radii";
-            expectSameBuffers(with.vb, without.vb, what);
-            expectSameBuffers(rasterizeWith(s, camera, true, 1).vb, without.vb, what + ", 1 thread");
-            expectSameBuffers(rasterizeWith(s, camera, false).vb, without.vb, what + ", not deferred");
+            test::expectSameBuffers(with.vb, without.vb, what);
+            test::expectSameBuffers(rasterizeWith(s, camera, true, 1).vb, without.vb, what + ", 1 thread");
+            test::expectSameBuffers(rasterizeWith(s, camera, false).vb, without.vb, what + ", not deferred");
             EXPECT_EQ(without.stats.frontEnd.pixelFragments, 0u);
             EXPECT_LE(with.stats.frontEnd.setupTriangles, without.stats.frontEnd.setupTriangles) << what;
             fragments += with.stats.frontEnd.pixelFragments;
@@ -498,7 +491,7 @@ TEST(RasterFragments, FragmentsTieAsTheirTrianglesWould) {
     scene::addMesh(s, coarse, place);
     const CameraSetup camera = test::lookingAt({0.0, 0.0, 1.2}, {0.0, 0.0, 0.0}, 160, 120, 0.01);
     const DeferralRun with = rasterizeWith(s, camera, true), without = rasterizeWith(s, camera, true, 0, false);
-    expectSameBuffers(with.vb, without.vb, "coincident grids");
+    test::expectSameBuffers(with.vb, without.vb, "coincident grids");
     EXPECT_GT(with.stats.frontEnd.pixelFragments, uint64_t(160 * 120 / 2));
     size_t covered = 0;
     for (const uint32_t id : with.vb.instId) {
@@ -510,8 +503,8 @@ TEST(RasterFragments, FragmentsTieAsTheirTrianglesWould) {
     std::swap(s.draws[0], s.draws[1]);
     const DeferralRun swapped = rasterizeWith(s, camera, true);
     EXPECT_EQ(swapped.stats.frontEnd.pixelFragments, with.stats.frontEnd.pixelFragments);
-    expectSameBuffers(swapped.vb, rasterizeWith(s, camera, true, 0, false).vb, "draws out of instId order");
-    expectSameBuffers(swapped.vb, with.vb, "draws out of instId order");
+    test::expectSameBuffers(swapped.vb, rasterizeWith(s, camera, true, 0, false).vb, "draws out of instId order");
+    test::expectSameBuffers(swapped.vb, with.vb, "draws out of instId order");
 }
 
 }  // namespace

@@ -25,6 +25,7 @@
 #include "scene/procedural.h"
 #include "support/camera_support.h"
 #include "support/isa_support.h"
+#include "support/raster_support.h"
 
 namespace tessera {
 namespace {
@@ -55,12 +56,18 @@ scene::Primitive doubled(scene::Primitive p) {
     return p;
 }
 
-scene::Scene sceneOf(scene::Primitive p, bool doubleSided) {
+// An empty scene with one material (index 0), single- or double-sided.
+scene::Scene sceneWithMaterial(bool doubleSided, const std::string& name) {
     scene::Scene s;
-    s.sourcePath = "test";
+    s.sourcePath = name;
     scene::Material m;
     m.doubleSided = doubleSided;
     s.materials.push_back(m);
+    return s;
+}
+
+scene::Scene sceneOf(scene::Primitive p, bool doubleSided) {
+    scene::Scene s = sceneWithMaterial(doubleSided, "test");
     p.material = 0;
     scene::addMesh(s, std::move(p));
     return s;
@@ -94,13 +101,6 @@ double cullableShare(const std::vector<ClusterBounds>& clusters) {
     size_t n = 0;
     for (const ClusterBounds& c : clusters) n += c.cullable;
     return double(n) / double(clusters.size());
-}
-
-void expectSameBuffers(const VisibilityBuffer& a, const VisibilityBuffer& b, const std::string& what) {
-    EXPECT_EQ(a.instId, b.instId) << what;
-    EXPECT_EQ(a.primId, b.primId) << what;
-    ASSERT_EQ(a.depthKey.size(), b.depthKey.size()) << what;
-    EXPECT_EQ(std::memcmp(a.depthKey.data(), b.depthKey.data(), a.depthKey.size() * sizeof(double)), 0) << what;
 }
 
 TEST(TriangleOrder, IsAPermutationThatKeepsEveryTriangle) {
@@ -166,7 +166,7 @@ TEST(TriangleOrder, TurnsAShuffledMeshIntoCompactClusters) {
     options.spatialOrder = false;
     Renderer(s, options).rasterize(camera, without, &plain);
     ASSERT_NE(spatialOrders(s).of(0), nullptr);  // the default takes the curve here
-    expectSameBuffers(with, without, "shuffled sphere");
+    test::expectSameBuffers(with, without, "shuffled sphere");
     const double n = double(plain.frontEnd.trianglesIn);
     EXPECT_GT(double(ordered.frontEnd.clusterCulled), 0.4 * n);
     EXPECT_LT(double(plain.frontEnd.clusterCulled), 0.01 * n);
@@ -231,11 +231,7 @@ VisibilityBuffer rasterizeInOrder(const scene::Scene& s, const CameraSetup& came
 // every ISA: the buffer of the scene's own order, and even primIds only.
 TEST(TriangleOrder, ExactTiesGoToTheLowerPrimIdInAnyWalkOrder) {
     for (const bool doubleSided : {false, true}) {
-        scene::Scene s;
-        s.sourcePath = doubleSided ? "double-sided grids" : "single-sided grids";
-        scene::Material m;
-        m.doubleSided = doubleSided;
-        s.materials.push_back(m);
+        scene::Scene s = sceneWithMaterial(doubleSided, doubleSided ? "double-sided grids" : "single-sided grids");
         const int cells[] = {4, 50, 400};
         for (int i = 0; i < 3; ++i) {
             scene::Primitive p = doubled(scene::makeGrid(cells[i], cells[i], 0.3f, uint32_t(7 + i)));
@@ -260,8 +256,8 @@ TEST(TriangleOrder, ExactTiesGoToTheLowerPrimIdInAnyWalkOrder) {
                 FrontEndStats own, back;
                 const VisibilityBuffer want = rasterizeInOrder(s, camera, kernels, nullptr, &own);
                 const VisibilityBuffer gotBack = rasterizeInOrder(s, camera, kernels, &backwards, &back);
-                expectSameBuffers(gotBack, want, what + " backwards");
-                expectSameBuffers(rasterizeInOrder(s, camera, kernels, &mixed, nullptr), want, what + " shuffled");
+                test::expectSameBuffers(gotBack, want, what + " backwards");
+                test::expectSameBuffers(rasterizeInOrder(s, camera, kernels, &mixed, nullptr), want, what + " shuffled");
                 size_t covered = 0, odd = 0;
                 for (size_t i = 0; i < want.instId.size(); ++i) {
                     if (want.instId[i] == kNoId) continue;
@@ -323,7 +319,7 @@ TEST(TriangleOrder, RendererGivesTheSameVisibilityBufferWithAndWithout) {
                 for (size_t c = 0; c < cameras.size(); ++c) {
                     VisibilityBuffer got;
                     ordered.rasterize(cameras[c], got);
-                    expectSameBuffers(got, want[c], s.sourcePath + " camera " + std::to_string(c) + " " +
+                    test::expectSameBuffers(got, want[c], s.sourcePath + " camera " + std::to_string(c) + " " +
                                                         isaName(isa) + " threads " + std::to_string(threads));
                 }
             }

@@ -5,7 +5,11 @@
 // and running the real bin + raster path on a list of triangles.
 #pragma once
 
+#include <cstring>
+#include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "core/binner.h"
 #include "core/frame_targets.h"
@@ -89,6 +93,14 @@ inline VisibilityBuffer rasterizeAll(const std::vector<SetupTriangle>& tris, int
     const KernelTable& kernels = selectKernels(isa);
     for (size_t b = 0; b < grid.binCount(); ++b) rasterBin(kernels, grid, b, vb, scratch);
     return vb;
+}
+
+/// Expects two visibility buffers to hold the same ids and depth-key bits.
+inline void expectSameBuffers(const VisibilityBuffer& a, const VisibilityBuffer& b, const std::string& what) {
+    EXPECT_EQ(a.instId, b.instId) << what;
+    EXPECT_EQ(a.primId, b.primId) << what;
+    ASSERT_EQ(a.depthKey.size(), b.depthKey.size()) << what;
+    EXPECT_EQ(std::memcmp(a.depthKey.data(), b.depthKey.data(), a.depthKey.size() * sizeof(double)), 0) << what;
 }
 
 }  // namespace tessera::test
