@@ -301,34 +301,48 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     // depthPlaneOf: Cramer's rule over the rows (x_i, y_i, w_i), in glm's operation order.
     const vdoublex det = dotGlm(r[0], crossGlm(r[1], r[2]));
     const dvec3x colX{r[0].x, r[1].x, r[2].x}, colY{r[0].y, r[1].y, r[2].y}, colW{r[0].z, r[1].z, r[2].z};
+    // One divide, then products: depthPlaneOf says why.
+    const vdoublex invDet = vdoublex(1.0) / det;
     vdoublex a, b, c;
     if (job.perspective) {
         const dvec3x yw = crossGlm(colY, colW);
-        a = (yw.x + yw.y + yw.z) / det;
-        b = dotGlm(colX, dvec3x{colW.z - colW.y, colW.x - colW.z, colW.y - colW.x}) / det;
-        c = dotGlm(colX, dvec3x{colY.y - colY.z, colY.z - colY.x, colY.x - colY.y}) / det;
+        a = (yw.x + yw.y + yw.z) * invDet;
+        b = dotGlm(colX, dvec3x{colW.z - colW.y, colW.x - colW.z, colW.y - colW.x}) * invDet;
+        c = dotGlm(colX, dvec3x{colY.y - colY.z, colY.z - colY.x, colY.x - colY.y}) * invDet;
     } else {
         // -z as a negation (times -1 is exact and keeps the sign of a zero).
         const vdoublex minus(-1.0);
         const dvec3x rhs{z[0] * minus, z[1] * minus, z[2] * minus};
-        a = dotGlm(rhs, crossGlm(colY, colW)) / det;
-        b = dotGlm(colX, crossGlm(rhs, colW)) / det;
-        c = dotGlm(colX, crossGlm(colY, rhs)) / det;
+        a = dotGlm(rhs, crossGlm(colY, colW)) * invDet;
+        b = dotGlm(colX, crossGlm(rhs, colW)) * invDet;
+        c = dotGlm(colX, crossGlm(colY, rhs)) * invDet;
     }
-    const vdoublex kx = vdoublex(2.0) * a / vdoublex(double(job.width));
-    const vdoublex ky = vdoublex(-2.0) * b / vdoublex(double(job.height));
+    const vdoublex kx = a * vdoublex(2.0 / double(job.width));
+    const vdoublex ky = b * vdoublex(-2.0 / double(job.height));
     const vdoublex k0 = c - a + b;
     const vmaskx ok = valid & (abs(det) > vdoublex(0.0)) & finite(det) & finite(kx) & finite(ky) & finite(k0);
     // The key bounds: std::min and std::max over (k0, k1, k2), the first extreme winning,
-    // which is what minpd(next, current) and maxpd(next, current) pick.
-    vdoublex key[3];
-    for (int k = 0; k < 3; ++k) key[k] = job.perspective ? vdoublex(1.0) / r[k].z : z[k] * vdoublex(-1.0);
+    // which is what minpd(next, current) and maxpd(next, current) pick. In perspective the
+    // keys are 1 / w with every w > 0 (a vertex with w <= 0 is unsnappable and clipped):
+    // a correctly rounded 1 / w falls as w grows, so the bounds are 1 / max w and 1 / min w,
+    // the same bits in two divides instead of three (double divides do not pipeline: they
+    // were a third of this kernel's time).
+    vdoublex keyMin, keyMax;
+    if (job.perspective) {
+        keyMin = vdoublex(1.0) / max(r[2].z, max(r[1].z, r[0].z));
+        keyMax = vdoublex(1.0) / min(r[2].z, min(r[1].z, r[0].z));
+    } else {
+        vdoublex key[3];
+        for (int k = 0; k < 3; ++k) key[k] = z[k] * vdoublex(-1.0);
+        keyMin = min(key[2], min(key[1], key[0]));
+        keyMax = max(key[2], max(key[1], key[0]));
+    }
     alignas(64) double plane[5][kLanes];
     storeu(plane[0], k0);
     storeu(plane[1], kx);
     storeu(plane[2], ky);
-    storeu(plane[3], min(key[2], min(key[1], key[0])));
-    storeu(plane[4], max(key[2], max(key[1], key[0])));
+    storeu(plane[3], keyMin);
+    storeu(plane[4], keyMax);
 
     // Pixel fragments: the lanes whose small box has at most two covered centres (none is
     // possible only for triangles the classifier would have dropped), found by its walk,

@@ -44,23 +44,28 @@ bool depthPlaneOf(const glm::vec4& c0, const glm::vec4& c1, const glm::vec4& c2,
     auto det3 = [](const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
         return glm::dot(a, glm::cross(b, c));
     };
+    // One divide, then products: the kernels solve 16 planes at once, and double divides do
+    // not pipeline (five a plane were a fifth of the records kernel's time). |det| lies in
+    // about [1e-150, 1e117] for float inputs, so 1 / det neither overflows nor underflows,
+    // and each quotient is within 1.5 ulp of the divided one.
+    const double invDet = 1.0 / det;
     double a, b, c;
     if (perspective) {
         // rhs = (1, 1, 1): glm's dot and cross (same operation order) with the exact
         // products by 1 left out, so the bits are those of det3 with rhs.
         const glm::dvec3 yw = glm::cross(colY, colW);
-        a = (yw.x + yw.y + yw.z) / det;
-        b = glm::dot(colX, glm::dvec3(colW.z - colW.y, colW.x - colW.z, colW.y - colW.x)) / det;
-        c = glm::dot(colX, glm::dvec3(colY.y - colY.z, colY.z - colY.x, colY.x - colY.y)) / det;
+        a = (yw.x + yw.y + yw.z) * invDet;
+        b = glm::dot(colX, glm::dvec3(colW.z - colW.y, colW.x - colW.z, colW.y - colW.x)) * invDet;
+        c = glm::dot(colX, glm::dvec3(colY.y - colY.z, colY.z - colY.x, colY.x - colY.y)) * invDet;
     } else {
         const glm::dvec3 rhs(-double(c0.z), -double(c1.z), -double(c2.z));
-        a = det3(rhs, colY, colW) / det;
-        b = det3(colX, rhs, colW) / det;
-        c = det3(colX, colY, rhs) / det;
+        a = det3(rhs, colY, colW) * invDet;
+        b = det3(colX, rhs, colW) * invDet;
+        c = det3(colX, colY, rhs) * invDet;
     }
-    // ndc x = 2 x_w / W - 1, ndc y = 1 - 2 y_w / H.
-    plane.kx = 2.0 * a / width;
-    plane.ky = -2.0 * b / height;
+    // ndc x = 2 x_w / W - 1, ndc y = 1 - 2 y_w / H: kx = a * (2 / W), the scale once a frame.
+    plane.kx = a * (2.0 / width);
+    plane.ky = b * (-2.0 / height);
     plane.k0 = c - a + b;
     if (!std::isfinite(plane.kx) || !std::isfinite(plane.ky) || !std::isfinite(plane.k0)) return false;
     return true;
