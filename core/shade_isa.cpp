@@ -506,6 +506,7 @@ TESSERA_FORCEINLINE void prefetchTriangleRows(const ShadeFrame& f, uint32_t inst
     const ShadeDraw& d = f.draws[f.drawOfInstance[inst]];
     if (prim >= d.triangleCount) return;
     const uint32_t* tri = f.indices + d.indexBase + size_t(prim) * 3;
+    if (f.anyDoubleSided) __builtin_prefetch(f.facing + d.triangleBase + prim);
     for (int k = 0; k < 3; ++k) {
         const size_t v = size_t(d.vertexBase) + tri[k];
         __builtin_prefetch(f.clip + 4 * v);
