@@ -48,7 +48,7 @@ struct FrontEndOptions {
     bool pixelFragments = true;
     /// Where set (to the geometry's own table, FacingTable::FrontEnd), the front end sets
     /// the Facing entry of every triangle it sets up, from the facing it decides anyway.
-    std::vector<std::vector<uint8_t>>* facing = nullptr;
+    std::vector<std::span<uint8_t>>* facing = nullptr;
     /// Where set, each primitive's triangles are walked in this order (triangle_order.h);
     /// records and fragments keep their primIds. `clusters` must then be built for the
     /// same order (buildClusterCulling's `order`): other cluster bounds are not used.

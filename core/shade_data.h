@@ -82,7 +82,8 @@ struct ShadeFrame {
                           // largest component in [0.5, 1); 0 = unusable; + 1 spare
     const float* color;   // 4 a vertex: r, g, b (COLOR_0, 1 where absent), 1
     const uint32_t* indices;                         // global vertex numbers, 3 per triangle, + 1 spare
-    const int32_t* facing;                           // per global triangle, a Facing
+    const uint8_t* facing;                           // per global triangle, a Facing: stage 1's
+                                                     // FrameGeometry::facingBytes, read in place
     const ShadeDraw* draws;
     const uint32_t* drawOfInstance;                  // instId -> draw, 0xFFFFFFFF = none
     uint32_t instanceCount;

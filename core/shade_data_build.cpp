@@ -103,7 +103,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     const uint32_t defaultMaterial = uint32_t(scene.materials.size());
 
     // Global vertex numbers: stage 1's flat layout (FrameGeometry::vertexBase).
-    size_t vertices = 0, indices = 0, triangles = 0;
+    size_t vertices = 0, indices = 0;
     uint32_t allFlags = 0;
     for (size_t d = 0; d < drawCount; ++d) {
         const scene::Draw& draw = scene.draws[d];
@@ -112,7 +112,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         ShadeDraw& sd = data.draws[d];
         sd.vertexBase = g.vertexBase[d];
         sd.indexBase = uint32_t(indices);
-        sd.triangleBase = uint32_t(triangles);
+        sd.triangleBase = g.triangleBase[d];  // stage 1's facing table, read in place
         sd.triangleCount = uint32_t(prim.triangleCount());
         sd.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial;
         sd.flags = (draw.mirrored ? kDrawMirrored : 0u) | (prim.normals.empty() ? 0u : kDrawHasNormals) |
@@ -122,7 +122,6 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         scaleToUnitRange<9>(&g.draws[d].normalToWorldExact[0][0], sd.normalToWorld);
         vertices += prim.positions.size();
         indices += prim.indices.size();
-        triangles += prim.triangleCount();
     }
     const bool anyNormals = anyNormalsIn(scene, specialise);
     const bool anyColors = !specialise || (allFlags & kDrawHasColors);
@@ -143,8 +142,6 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         data.normal.assign(anyNormals ? 3 * std::max<size_t>(vertices, 1) + 1 : 4, 0.0f);
         data.indices.resize(indices + 1);  // the spare entry the kernel's row loads read
     }
-    // Only the double-sided path of the kernel reads the facing (masked lanes read entry 0).
-    data.facing.resize(anyDoubleSided ? std::max<size_t>(triangles, 1) : 1);
 
     // Colours and object normals (the vertex streams copied; first frame only), in ranges of
     // each draw's vertices, so that one big mesh copies on every worker.
@@ -178,8 +175,10 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
                 scaleToUnitRange<3>(&prim.normals[i].x, out);
         }
     });
-    // Triangles: indices (first frame only) and facing (double-sided frames only).
-    if (copyStatic || anyDoubleSided) {
+    // Triangles: indices (first frame only). Their facing the kernel reads from stage 1's
+    // table (it was copied here to int32 entries each frame: 4 MB and 1.4% of the frame on
+    // MetalRoughSpheresNoTextures, perf).
+    if (copyStatic) {
         std::vector<Range> triangleRanges;
         for (size_t d = 0; d < drawCount; ++d) {
             const size_t n = scene.primitives[scene.draws[d].primitive].triangleCount();
@@ -189,13 +188,8 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
             const size_t d = triangleRanges[r].draw, t0 = triangleRanges[r].begin, t1 = triangleRanges[r].end;
             const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
             const ShadeDraw& sd = data.draws[d];
-            if (copyStatic)
-                std::copy(prim.indices.begin() + ptrdiff_t(t0 * 3), prim.indices.begin() + ptrdiff_t(t1 * 3),
-                          data.indices.begin() + ptrdiff_t(sd.indexBase + t0 * 3));
-            // Single-sided draws have no facing table: their entries are never read (0).
-            if (anyDoubleSided)
-                for (size_t t = t0; t < t1; ++t)
-                    data.facing[sd.triangleBase + t] = g.facing[d].empty() ? 0 : g.facing[d][t];
+            std::copy(prim.indices.begin() + ptrdiff_t(t0 * 3), prim.indices.begin() + ptrdiff_t(t1 * 3),
+                      data.indices.begin() + ptrdiff_t(sd.indexBase + t0 * 3));
         });
     }
     data.staticFor = &scene;
@@ -228,7 +222,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     f.normal = data.normal.data();
     f.color = data.color.data();
     f.indices = data.indices.data();
-    f.facing = data.facing.data();
+    f.facing = g.facingBytes.data();
     f.draws = data.draws.data();
     f.drawOfInstance = g.drawOfInstance.data();
     f.instanceCount = uint32_t(g.drawOfInstance.size());

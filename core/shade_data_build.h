@@ -25,7 +25,6 @@ struct ShadeData {
     std::vector<float> normal;  // 3 per vertex + 1 (ShadeFrame); clip and eye are FrameGeometry's
     std::vector<uint8_t> unitNormals;  // per draw: all its normals of length 1 (kDrawUnitNormals)
     std::vector<uint32_t> indices;
-    std::vector<int32_t> facing;
     std::vector<ShadeDraw> draws;
     std::vector<ShadeMaterial> materials;
     std::vector<ShadeLight> lights;

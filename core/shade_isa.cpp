@@ -242,7 +242,7 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
         if constexpr (kColors) t.color[k] = broadcast3(f.color + 4 * size_t((d.flags & kDrawHasColors) ? v[k] : 0u));
     }
     t.flags = vintx(int32_t(d.flags));
-    t.facing = doubleSided ? vintx(f.facing[d.triangleBase + uint32_t(prim)]) : vintx(0);
+    t.facing = doubleSided ? vintx(int32_t(f.facing[d.triangleBase + uint32_t(prim)])) : vintx(0);
     t.material = broadcastMaterial(f.materials[d.material]);
 }
 
@@ -294,7 +294,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         }
         if constexpr (kColors) t.color[k] = gather3<4>(f.color, select(hasColors, v, vintx(0)));
     }
-    t.facing = doubleSided ? gather(f.facing, triBase + prim) : vintx(0);
+    t.facing = doubleSided ? gatherBytes(f.facing, triBase + prim) : vintx(0);
 }
 
 // Colour, shading normal and albedo of the pixels (x0 + lane, y) on their lanes' triangles,

@@ -42,6 +42,7 @@ void FrameGeometry::rebindSpans(const FrameGeometry& from) {
         for (auto& s : spans) s = {rows.data() + (s.data() - fromRows.data()), s.size()};
     };
     rebase(posClip, clipRows, from.clipRows);
+    rebase(facing, facingBytes, from.facingBytes);
 }
 
 EyeFromClip eyeFromClipOf(const CameraMatrices& m) {
@@ -110,6 +111,14 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     g.clipRows.resize(rows);
     g.eyeFromClip = eyeFromClipOf(g.matrices);
     g.posClip.resize(scene.draws.size());
+    // The facing table likewise, a part for every draw (shade_data.h triangleBase).
+    g.triangleBase.resize(scene.draws.size());
+    size_t triangles = 0;
+    for (size_t d = 0; d < scene.draws.size(); ++d) {
+        g.triangleBase[d] = uint32_t(triangles);
+        triangles += scene.primitives[scene.draws[d].primitive].triangleCount();
+    }
+    g.facingBytes.resize(triangles + kFacingSpareBytes);
     g.facing.resize(scene.draws.size());
     g.snapped.resize(scene.draws.size());
     g.outcode.resize(scene.draws.size());
@@ -140,7 +149,8 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         g.posClip[d] = std::span<glm::vec4>(g.clipRows.data() + base, n);
         g.snapped[d].resize(prim.positions.size());
         g.outcode[d].resize(prim.positions.size());
-        g.facing[d].resize(scene.materialOf(draw).doubleSided ? prim.triangleCount() : 0);
+        g.facing[d] = std::span<uint8_t>(g.facingBytes.data() + g.triangleBase[d],
+                                         scene.materialOf(draw).doubleSided ? prim.triangleCount() : 0);
     }
 
     // Vertices: the transform kernel (positions, outcodes, snapping), per range.
@@ -190,7 +200,7 @@ void fillFacing(const scene::Scene& scene, FrameGeometry& g, const KernelTable* 
         const size_t d = range.draw;
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
-        std::vector<uint8_t>& facing = g.facing[d];
+        const std::span<uint8_t> facing = g.facing[d];
         if (prim.positions.size() >= (size_t(1) << 29)) {  // beyond the kernel's int32 gathers
             for (size_t tri = range.begin; tri < range.end; ++tri)
                 facing[tri] = uint8_t(vertexFacing(&prim.indices[tri * 3], g.posClip[d].data(), g.snapped[d].data(),

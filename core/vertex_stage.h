@@ -54,6 +54,9 @@ inline glm::vec3 eyeRelativeFromClip(const EyeFromClip& m, const glm::vec4& clip
 }
 EyeFromClip eyeFromClipOf(const CameraMatrices& matrices);
 
+/// Spare bytes at the end of FrameGeometry::facingBytes.
+inline constexpr size_t kFacingSpareBytes = 4;
+
 /// Everything per frame that depends on the camera but not on pixels (FrameGeometry below).
 struct FrameGeometryFields {
     CameraSetup camera;
@@ -71,9 +74,14 @@ struct FrameGeometryFields {
     // it shows, through DrawTransforms::normalToWorldExact; shade_data.h says why.)
     std::vector<glm::vec4> clipRows;                  // the array behind the spans
     EyeFromClip eyeFromClip;
-    std::vector<std::vector<uint8_t>> facing;       // per triangle of a double-sided draw
-                                                    // (else empty), a Facing (facing.h);
-                                                    // see FacingTable for which are set
+    // Per triangle of a double-sided draw (else an empty span), a Facing (facing.h); see
+    // FacingTable for which are set. One flat array, like the vertex streams: draw d's
+    // triangle t is facingBytes[triangleBase[d] + t] (single-sided draws keep their unused
+    // part), so shading gathers the entries in place with no copy per frame. It ends in
+    // kFacingSpareBytes (a 32-bit gather reads a byte as four).
+    std::vector<uint32_t> triangleBase;               // per draw
+    std::vector<std::span<uint8_t>> facing;           // per draw, per triangle
+    std::vector<uint8_t> facingBytes;                 // the array behind the spans
     // Per vertex, for the front end: snapped window position (valid when the outcode has
     // no kOutUnsnappable bit) and the clip outcode (clip.h).
     std::vector<std::vector<SubpixelXY>> snapped;

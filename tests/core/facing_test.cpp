@@ -161,7 +161,7 @@ TEST(FacingKernel, RasterFramesSetTheFacingOfEveryTriangleTheyShade) {
                 EXPECT_EQ(std::memcmp(got.rgba.data(), want.rgba.data(), got.rgba.size() * sizeof(float)), 0) << what;
                 EXPECT_EQ(std::memcmp(got.normal.data(), want.normal.data(), got.normal.size() * sizeof(float)), 0)
                     << what;
-                EXPECT_EQ(r.geometry().facing, whole.facing) << what;
+                EXPECT_EQ(r.geometry().facingBytes, whole.facingBytes) << what;
             }
     }
 }

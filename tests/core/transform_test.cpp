@@ -119,7 +119,7 @@ TEST(TransformKernel, RangesAndThreadsChangeNoBit) {
             transformVertices(s, camera, g, &selectKernels(isa));
             EXPECT_TRUE(sameBits(&g.posClip[0][0].x, &ref.posClip[0][0].x, ref.posClip[0].size() * 4));
             EXPECT_TRUE(g.outcode == ref.outcode);
-            EXPECT_TRUE(g.facing == ref.facing) << isaName(isa) << " " << threads << " threads";
+            EXPECT_TRUE(g.facingBytes == ref.facingBytes && g.triangleBase == ref.triangleBase) << isaName(isa) << " " << threads << " threads";
             EXPECT_TRUE(sameBits(g.snapped[0].data(), ref.snapped[0].data(), ref.snapped[0].size()));
         }
 }
