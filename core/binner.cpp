@@ -103,21 +103,13 @@ void binFragments(const BinGrid& grid, const PixelFragment* fragments, uint32_t 
     // A shift where the bin size is a power of two (the default is): the two divisions per
     // fragment were most of this loop.
     const int shift = (grid.binSize & (grid.binSize - 1)) == 0 ? __builtin_ctz(unsigned(grid.binSize)) : -1;
-    const auto binOf = [&](const PixelFragment& f) {
+    for (uint32_t i = 0; i < count; ++i) {
+        const PixelFragment& f = fragments[i];
         const uint32_t bx = shift >= 0 ? uint32_t(f.x) >> shift : uint32_t(f.x / grid.binSize);
         const uint32_t by = shift >= 0 ? uint32_t(f.y) >> shift : uint32_t(f.y / grid.binSize);
-        return by * uint32_t(grid.binsX) + bx;
-    };
-    // Neighbouring triangles' fragments mostly share a bin: one span a run, not a copy of
-    // each fragment (24 bytes), which was 4.4% of MetalRough's frame (perf) and wrote its
-    // 13 MB of fragments a second time.
-    for (uint32_t i = 0; i < count;) {
-        const uint32_t bin = binOf(fragments[i]);
-        uint32_t end = i + 1;
-        while (end < count && binOf(fragments[end]) == bin) ++end;
+        const uint32_t bin = by * uint32_t(grid.binsX) + bx;
         touch(lists, bin);
-        lists.fragments[bin].push_back({fragments + i, end - i});
-        i = end;
+        lists.fragments[bin].push_back(f);
     }
 }
 
@@ -143,9 +135,12 @@ void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
     parallelFor(size_t(0), grid.binCount(), [&](size_t bin) {
         merge(bin, &BinGrid::lists, &ThreadBinLists::lists);
         merge(bin, &BinGrid::deferred, &ThreadBinLists::deferred);
-        // Fragments as the spans binFragments made (copied fragment by fragment, they were
-        // 5% of MetalRough's instructions: callgrind).
-        merge(bin, &BinGrid::fragments, &ThreadBinLists::fragments);
+        // Fragments: 24 bytes each, a large share of a dense frame's bin entries; copied,
+        // they were 5% of MetalRough's instructions (callgrind).
+        for (uint32_t c : sources[bin]) {
+            const std::vector<PixelFragment>& src = chunks[c].fragments[bin];
+            if (!src.empty()) grid.fragments[bin].push_back({src.data(), uint32_t(src.size())});
+        }
     });
 }
 

@@ -19,7 +19,7 @@ namespace tessera {
 /// why and how that keeps the image). Entries point into the front end's per-chunk setup
 /// arrays, which stay put until the frame is rasterized. And per bin the pixel fragments
 /// (setup_triangle.h) of the triangles that cover one or two centres, where the front end
-/// asks for them: spans of the runs of one bin in the chunks' fragment arrays, not copies,
+/// asks for them: spans of the chunks' own per-bin arrays (ThreadBinLists), not copies,
 /// which raster reads in place (their order is irrelevant to it, raster.h).
 struct BinGrid {
     int binSize = kDefaultBinSize;  // pixels; a multiple of kTileSize
@@ -46,7 +46,7 @@ struct BinGrid {
 /// 977 x 510 for the 4M-triangle height field, was 6% of its frame: perf).
 struct ThreadBinLists {
     std::vector<std::vector<const SetupTriangle*>> lists, deferred;
-    std::vector<std::vector<FragmentSpan>> fragments;  // runs of the chunk's fragment array
+    std::vector<std::vector<PixelFragment>> fragments;
     std::vector<uint32_t> touched;
     std::vector<uint8_t> isTouched;  // per bin: in `touched` (one byte to test, not three lists)
 
@@ -61,13 +61,12 @@ struct ThreadBinLists {
 void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first, uint32_t count,
                   ThreadBinLists& lists, const uint8_t* facing = nullptr);
 
-/// Appends each run of consecutive fragments in one bin to that bin's list
-/// (lists.fragments), as a span of `fragments`: the array must stay put until the grid is
-/// rasterized.
+/// Appends each fragment to the list of the bin of its pixel (lists.fragments).
 void binFragments(const BinGrid& grid, const PixelFragment* fragments, uint32_t count, ThreadBinLists& lists);
 
 /// Concatenates chunk lists into the grid, chunk by chunk: submission order is kept
-/// whatever the thread count; the fragment spans likewise. Parallel over bins.
+/// whatever the thread count; the fragments as spans of the chunks' arrays, which must
+/// stay untouched until the grid is rasterized. Parallel over bins.
 void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks);
 
 }  // namespace tessera
