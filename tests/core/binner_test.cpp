@@ -4,7 +4,9 @@
 // the triangles whose box overlaps the bin, in submission order, whatever the chunking, the
 // back faces of a facing table in the deferred list and the rest in the other; and chunk
 // lists reused across frames (cleared through their touched bins only) and across a
-// change of grid keep nothing of the frame before.
+// change of grid keep nothing of the frame before. Pixel fragments: every one in the bin of
+// its pixel, once, in chunk order.
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -91,6 +93,66 @@ TEST(Binner, MergedListsAreThePlainScanInSubmissionOrderAcrossFrames) {
         EXPECT_GT(entries, f.triangles / 2);  // the boxes span bins: both cases are compared
         if (!facing.empty()) {
             EXPECT_GT(deferredEntries, f.triangles / 4);
+        }
+    }
+}
+
+// Fragments in runs (neighbouring triangles' pixels, as the front end writes them) and
+// scattered single ones, over grids whose bin size is and is not a power of two; chunks
+// reused from frame to frame.
+TEST(Binner, FragmentsGoToTheBinOfTheirPixelInChunkOrder) {
+    std::mt19937 rng(11);
+    std::vector<ThreadBinLists> chunks;
+    BinGrid grid;
+    struct Frame {
+        int width, height, binSize;
+        size_t fragments, chunkSize;
+    };
+    const Frame frames[] = {{517, 301, 64, 5000, 700}, {517, 301, 64, 3000, 3000}, {1030, 620, 48, 6000, 512}};
+    for (const Frame& f : frames) {
+        std::vector<PixelFragment> fragments(f.fragments);
+        std::uniform_int_distribution<int> x(0, f.width - 1), y(0, f.height - 1), step(-1, 2);
+        int px = x(rng), py = y(rng);
+        for (size_t i = 0; i < fragments.size(); ++i) {
+            if (i % 40 == 0) {  // a new run somewhere else
+                px = x(rng);
+                py = y(rng);
+            } else {  // a walk to a neighbour, crossing bin edges now and then
+                px = std::clamp(px + step(rng), 0, f.width - 1);
+                py = std::clamp(py + (i % 3 == 0 ? step(rng) : 0), 0, f.height - 1);
+            }
+            fragments[i] = {double(i), px, py, uint32_t(i % 5), uint32_t(i)};
+        }
+        grid.reset(f.width, f.height, f.binSize);
+        chunks.resize((f.fragments + f.chunkSize - 1) / f.chunkSize);
+        for (size_t c = 0; c < chunks.size(); ++c) {
+            chunks[c].clear();
+            const size_t first = c * f.chunkSize;
+            binFragments(grid, fragments.data() + first, uint32_t(std::min(f.chunkSize, f.fragments - first)),
+                         chunks[c]);
+        }
+        mergeBinLists(grid, chunks);
+        // The plain answer: per bin, the fragments whose pixel is in it, in array order.
+        std::vector<std::vector<const PixelFragment*>> want(grid.binCount());
+        for (const PixelFragment& p : fragments)
+            want[size_t(p.y / f.binSize) * size_t(grid.binsX) + size_t(p.x / f.binSize)].push_back(&p);
+        for (size_t b = 0; b < grid.binCount(); ++b) {
+            std::vector<uint32_t> got, wantIds;  // primIds: each fragment's own
+            for (const FragmentSpan& span : grid.fragments[b]) {
+                ASSERT_GT(span.count, 0u);
+                for (uint32_t n = 0; n < span.count; ++n) {
+                    const PixelFragment& p = span.data[n];
+                    ASSERT_LT(p.primId, fragments.size());
+                    const PixelFragment& original = fragments[p.primId];
+                    EXPECT_TRUE(p.key == original.key && p.x == original.x && p.y == original.y &&
+                                p.instId == original.instId)
+                        << "fragment " << p.primId;
+                    got.push_back(p.primId);
+                }
+            }
+            for (const PixelFragment* p : want[b]) wantIds.push_back(p->primId);
+            EXPECT_EQ(got, wantIds) << f.width << "x" << f.height << " bin " << b;
+            EXPECT_EQ(grid.binEmpty(b), want[b].empty());
         }
     }
 }
