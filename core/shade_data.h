@@ -102,12 +102,16 @@ struct ShadeFrame {
     bool anyScalarPath;    // some draw is textured (shaded by the scalar reference)
     bool anyDoubleSided;   // some draw is double-sided (needs the facing table)
     // Fetch the rows of the groups ahead (shade_isa.cpp): worth its instructions only where
-    // the streams outgrow the caches (kShadePrefetchMinBytes).
+    // one draw's streams outgrow the caches (kShadePrefetchMinBytes).
     bool prefetch;
 };
 
-/// The size of the streams a frame's shading reads (indices, clip rows and the normal and
-/// colour rows it uses) from which buildShadeData turns prefetching on. Measured on the
+/// The size of one draw's streams that shading reads (indices, clip rows and the normal and
+/// colour rows it uses) from which buildShadeData turns prefetching on. Per draw, not for
+/// the frame: MetalRoughSpheresNoTextures' 100 spheres (31 MB together, 0.3 MB each) shade
+/// 1.4-3.5% faster without it (3 runs of bench --versus "--shade-prefetch off", 2 threads,
+/// on the 2-core AVX-512 Xeon VM), and the single-mesh scenes below are unchanged by that.
+/// Measured on the
 /// 2-core EPYC VM (Zen 3, 512 KiB L2 a core, 32 MiB L3), 2 threads, frames alternating with
 /// and without it in one run: the Stanford bunny (1.8 MB) 1.05-1.09x and procedural spheres
 /// of 100k, 200k and 400k triangles (2.6, 5 and 10 MB) 1.10-1.14x, 1.08-1.11x and

@@ -239,9 +239,16 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     f.anyNormals = anyNormals;
     f.anyScalarPath = !specialise || (allFlags & kDrawScalarPath);
     f.anyDoubleSided = anyDoubleSided;
-    const size_t streamBytes = sizeof(uint32_t) * data.indices.size() +
-                               vertices * sizeof(float) * (4 + (anyNormals ? 3 : 0) + (anyColors ? 4 : 0));
-    f.prefetch = prefetch.value_or(streamBytes >= kShadePrefetchMinBytes);
+    // The largest draw's streams: a bin shows a few draws at most, so many small ones (each
+    // in cache while its pixels are shaded) need no prefetching, however large together.
+    size_t drawStreamBytes = 0;
+    for (size_t d = 0; d < drawCount; ++d) {
+        const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
+        drawStreamBytes = std::max(drawStreamBytes, sizeof(uint32_t) * prim.indices.size() +
+                                                        prim.positions.size() * sizeof(float) *
+                                                            (4 + (anyNormals ? 3 : 0) + (anyColors ? 4 : 0)));
+    }
+    f.prefetch = prefetch.value_or(drawStreamBytes >= kShadePrefetchMinBytes);
 }
 
 }  // namespace tessera

@@ -173,6 +173,19 @@ TEST(Kernels, ShadingPrefetchesChangeNoBit) {
     ShadeData data;
     buildShadeData(big, transformVertices(big, resolveCamera(big, {}, 64, 48)), data);
     EXPECT_TRUE(data.frame.prefetch);
+    // The rule is per draw: 200 draws of a 20k-triangle sphere (each about 0.5 MB of
+    // streams, 100 MB together, as MetalRoughSpheresNoTextures' spheres) stay without.
+    scene::Scene many = scene::makeBuiltinScene("sphere:20000");
+    ASSERT_EQ(many.draws.size(), 1u);
+    for (uint32_t i = 1; i < 200; ++i) {
+        scene::Draw d = many.draws[0];
+        d.instId = i;
+        d.world[3].x += 2.5 * i;
+        many.draws.push_back(d);
+    }
+    ShadeData manyData;
+    buildShadeData(many, transformVertices(many, resolveCamera(many, {}, 64, 48)), manyData);
+    EXPECT_FALSE(manyData.frame.prefetch);
 }
 
 // The render and bench commands leave the depth keys out of the visibility buffer
