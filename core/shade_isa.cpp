@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "core/facing.h"
 #include "core/kernels.h"
 #include "core/shade_data.h"
 #include "simd/math.h"
@@ -294,7 +295,19 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         }
         if constexpr (kColors) t.color[k] = gather3<4>(f.color, select(hasColors, v, vintx(0)));
     }
-    t.facing = doubleSided ? gatherBytes(f.facing, triBase + prim) : vintx(0);
+    if (doubleSided) {
+        // Byte loads, not a gather: the one true gather left in this kernel waited longest
+        // of its instructions (5% of MetalRough's shading samples, perf; Intel's gathers
+        // are slow under the GDS microcode, simd/avx512/vfloat16.h).
+        alignas(64) int32_t entry[kLanes];
+        store(entry, triBase + prim);
+        uint32_t backBits = 0;
+        for (int l = 0; l < kLanes; ++l)
+            backBits |= uint32_t(f.facing[uint32_t(entry[l])] == uint8_t(Facing::Back)) << l;
+        t.facing = select(vmaskx::fromBits(backBits), vintx(int32_t(Facing::Back)), vintx(0));
+    } else {
+        t.facing = vintx(0);
+    }
 }
 
 // Colour, shading normal and albedo of the pixels (x0 + lane, y) on their lanes' triangles,

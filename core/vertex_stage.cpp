@@ -118,7 +118,7 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         g.triangleBase[d] = uint32_t(triangles);
         triangles += scene.primitives[scene.draws[d].primitive].triangleCount();
     }
-    g.facingBytes.resize(triangles + kFacingSpareBytes);
+    g.facingBytes.resize(triangles + 1);
     g.facing.resize(scene.draws.size());
     g.snapped.resize(scene.draws.size());
     g.outcode.resize(scene.draws.size());

@@ -54,9 +54,6 @@ inline glm::vec3 eyeRelativeFromClip(const EyeFromClip& m, const glm::vec4& clip
 }
 EyeFromClip eyeFromClipOf(const CameraMatrices& matrices);
 
-/// Spare bytes at the end of FrameGeometry::facingBytes.
-inline constexpr size_t kFacingSpareBytes = 4;
-
 /// Everything per frame that depends on the camera but not on pixels (FrameGeometry below).
 struct FrameGeometryFields {
     CameraSetup camera;
@@ -77,8 +74,8 @@ struct FrameGeometryFields {
     // Per triangle of a double-sided draw (else an empty span), a Facing (facing.h); see
     // FacingTable for which are set. One flat array, like the vertex streams: draw d's
     // triangle t is facingBytes[triangleBase[d] + t] (single-sided draws keep their unused
-    // part), so shading gathers the entries in place with no copy per frame. It ends in
-    // kFacingSpareBytes (a 32-bit gather reads a byte as four).
+    // part), so shading reads the entries in place with no copy per frame. It ends in one
+    // spare entry (shading's masked lanes read entry 0 of an empty frame).
     std::vector<uint32_t> triangleBase;               // per draw
     std::vector<std::span<uint8_t>> facing;           // per draw, per triangle
     std::vector<uint8_t> facingBytes;                 // the array behind the spans

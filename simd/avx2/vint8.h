@@ -62,12 +62,6 @@ TESSERA_FORCEINLINE void store(vmask8 m, int32_t* p, vint8 a) {
 TESSERA_FORCEINLINE vint8 gather(const int32_t* base, vint8 idx) {
     return _mm256_i32gather_epi32(reinterpret_cast<const int*>(base), idx.v, 4);
 }
-/// Lane i = base[idx[i]], a byte zero-extended; every index in range, and the 3 bytes after
-/// the highest one readable (one 32-bit gather at byte offsets, the low byte kept).
-TESSERA_FORCEINLINE vint8 gatherBytes(const uint8_t* base, vint8 idx) {
-    return _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(base), idx.v, 1),
-                            _mm256_set1_epi32(0xFF));
-}
 
 // --- Arithmetic ---
 /// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of

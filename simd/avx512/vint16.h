@@ -54,11 +54,6 @@ TESSERA_FORCEINLINE void store(vmask16 m, int32_t* p, vint16 a) {
 TESSERA_FORCEINLINE vint16 gather(const int32_t* base, vint16 idx) {
     return _mm512_i32gather_epi32(idx.v, base, 4);
 }
-/// Lane i = base[idx[i]], a byte zero-extended; every index in range, and the 3 bytes after
-/// the highest one readable (one 32-bit gather at byte offsets, the low byte kept).
-TESSERA_FORCEINLINE vint16 gatherBytes(const uint8_t* base, vint16 idx) {
-    return _mm512_and_si512(_mm512_i32gather_epi32(idx.v, base, 1), _mm512_set1_epi32(0xFF));
-}
 
 namespace detail {
 /// The register whose 128-bit block j is bj: four XMM loads in one ZMM, the first step of

@@ -155,15 +155,6 @@ TESSERA_FORCEINLINE vint_n<N> gather(const int32_t* base, vint_n<N> idx) {
     for (int i = 0; i < N; ++i) r.v[i] = base[idx.v[i]];
     return r;
 }
-/// Lane i = base[idx[i]], a byte zero-extended; every index in range, and the 3 bytes after
-/// the highest one readable (the contract of the
-/// AVX2 and AVX-512 forms; byte by byte here).
-template <int N>
-TESSERA_FORCEINLINE vint_n<N> gatherBytes(const uint8_t* base, vint_n<N> idx) {
-    vint_n<N> r;
-    for (int i = 0; i < N; ++i) r.v[i] = base[idx.v[i]];
-    return r;
-}
 
 /// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
 /// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two

@@ -68,13 +68,6 @@ TESSERA_FORCEINLINE vint4 gather(const int32_t* base, vint4 idx) {
     return _mm_setr_epi32(base[_mm_extract_epi32(idx.v, 0)], base[_mm_extract_epi32(idx.v, 1)],
                           base[_mm_extract_epi32(idx.v, 2)], base[_mm_extract_epi32(idx.v, 3)]);
 }
-/// Lane i = base[idx[i]], a byte zero-extended; every index in range, and the 3 bytes after
-/// the highest one readable (the contract of the
-/// AVX2 and AVX-512 forms; emulated here, byte by byte).
-TESSERA_FORCEINLINE vint4 gatherBytes(const uint8_t* base, vint4 idx) {
-    return _mm_setr_epi32(base[_mm_extract_epi32(idx.v, 0)], base[_mm_extract_epi32(idx.v, 1)],
-                          base[_mm_extract_epi32(idx.v, 2)], base[_mm_extract_epi32(idx.v, 3)]);
-}
 
 /// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
 /// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two

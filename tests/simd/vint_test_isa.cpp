@@ -50,21 +50,6 @@ TESSERA_ISA_TEST(VInt, Gather) {
     for (int l = 0; l < kLanes; ++l) EXPECT_EQ(g[l], inputs().intTable[l + 5]);
 }
 
-TESSERA_ISA_TEST(VInt, GatherBytes) {
-    // Every byte value at random offsets of a table, the last index at the table's end but
-    // the 3 bytes gatherBytes may read past it.
-    std::array<uint8_t, 300 + 3> table;
-    for (size_t i = 0; i < table.size(); ++i) table[i] = uint8_t(i * 37 + 11);
-    const Inputs& in = inputs();
-    for (size_t i = 0; i + kLanes <= kInputs; i += kLanes) {
-        alignas(64) int32_t at[kLanes];
-        for (int l = 0; l < kLanes; ++l) at[l] = int32_t(uint32_t(in.gatherIdx[i + size_t(l)]) % 300u);
-        at[0] = 299;
-        const vintx g = gatherBytes(table.data(), vintx::load(at));
-        for (int l = 0; l < kLanes; ++l) ASSERT_EQ(g[l], int32_t(table[size_t(at[l])])) << "lane " << l;
-    }
-}
-
 TESSERA_ISA_TEST(VInt, GatherPairs) {
     // Random pair numbers into the table (every pair in range), both words of each pair.
     const Inputs& in = inputs();
