@@ -127,7 +127,12 @@ private:
         }
     }
 
-    static constexpr uint32_t kBatch = 256;  // a multiple of 16 (the widest vector) and of a cluster
+    // A multiple of 16 (the widest vector) and of a cluster. A whole chunk: the records
+    // kernel then gets the longest runs of survivors (fewer part-filled vectors and calls),
+    // and what the classifier read is still in L2 (16 KB of survivors on the stack). 256
+    // -> 4096, 1 thread, front end, 5 (3) alternating runs: MetalRough 22.4-23.1 ->
+    // 21.8-22.7 ms, the 4M height field 30.5-31.7 -> 29.3-30.1, the dragon unchanged.
+    static constexpr uint32_t kBatch = kChunkTriangles;
     static_assert(kBatch % kClusterTriangles == 0 && kChunkTriangles % kClusterTriangles == 0);
 
     // Stages 2-3 of one triangle, the scalar way: the rejects that need no setup, the
