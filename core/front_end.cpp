@@ -19,6 +19,9 @@ namespace tessera {
 namespace {
 
 inline constexpr uint32_t kChunkTriangles = 4096;
+// The clip rows of a draw from which the classifier prefetches its survivors' rows for the
+// records kernel (SetupClassifyJob::clip): about a core's L2.
+inline constexpr size_t kClipPrefetchMinBytes = size_t(1) << 20;
 
 struct Chunk {
     uint32_t draw = 0, first = 0, count = 0;
@@ -105,7 +108,10 @@ private:
         job.mirrored = draw_.mirrored;
         job.cullBackFaces = !material_.doubleSided;
         job.survivor = survivor_;
-        job.clip = &clip_.data()->x;
+        // Prefetching the survivors' clip rows pays where they are not in cache: a draw whose
+        // rows fit a core's L2 pays the prefetch loop for nothing (MetalRough's 100 spheres,
+        // 84 KB each: front end 22.7 -> 21.9 ms without it, 1 thread, 6 alternating runs).
+        job.clip = clip_.size_bytes() >= kClipPrefetchMinBytes ? &clip_.data()->x : nullptr;
         job.facing = chunk_.facing;
         SetupClassifyResult result;
         job.result = &result;
