@@ -110,6 +110,18 @@ TESSERA_FORCEINLINE MaterialLanes broadcastMaterial(const ShadeMaterial& m) {
     return r;
 }
 
+// Lane by lane, a's terms where `m` is set, else b's.
+TESSERA_FORCEINLINE MaterialLanes selectMaterial(vmaskx m, const MaterialLanes& a, const MaterialLanes& b) {
+    MaterialLanes r;
+    r.diffuse = select3(m, a.diffuse, b.diffuse);
+    r.ambient = select3(m, a.ambient, b.ambient);
+    r.specular0 = select(m, a.specular0, b.specular0);
+    r.specular1 = select3(m, a.specular1, b.specular1);
+    r.exponent = select(m, a.exponent, b.exponent);
+    r.emitted = select3(m, a.emitted, b.emitted);
+    return r;
+}
+
 // The contract's Blinn-Phong term of one light (blinn_phong.h, lane by lane). `n` and `e` are
 // unit vectors (n of length nLen ~ 1, invN = 1 / nLen), `l` the unit direction to the light.
 // Quotients are reciprocals times products: one divide where the formula has several, the
@@ -263,6 +275,24 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         t.flags = vintx(int32_t(d.flags));
         t.material = broadcastMaterial(f.materials[d.material]);
         if constexpr (kNormals) broadcastNormalMatrix(d, toWorld);
+    } else if (const int32_t secondInst = inst[__builtin_ctz(movemask(inst != vintx(firstInst)))];
+               all((inst == vintx(firstInst)) | (inst == vintx(secondInst)))) {
+        // Two draws under the group (a tenth of MetalRough's groups, where two spheres meet;
+        // more is rare): each draw's words read once and picked lane by lane, the values the
+        // 28 gathers below read, without their cost.
+        const ShadeDraw& d0 = f.draws[f.drawOfInstance[firstInst]];
+        const ShadeDraw& d1 = f.draws[f.drawOfInstance[secondInst]];
+        const vmaskx first = inst == vintx(firstInst);
+        const auto pick = [&](uint32_t a, uint32_t b) { return select(first, vintx(int32_t(a)), vintx(int32_t(b))); };
+        vertexBase = pick(d0.vertexBase, d1.vertexBase);
+        indexBase = pick(d0.indexBase, d1.indexBase);
+        triBase = pick(d0.triangleBase, d1.triangleBase);
+        t.flags = pick(d0.flags, d1.flags);
+        t.material = selectMaterial(first, broadcastMaterial(f.materials[d0.material]),
+                                    broadcastMaterial(f.materials[d1.material]));
+        if constexpr (kNormals)
+            for (int j = 0; j < 9; ++j)
+                toWorld[j] = select(first, vfloatx(d0.normalToWorld[j]), vfloatx(d1.normalToWorld[j]));
     } else {
         const int32_t* drawWords = reinterpret_cast<const int32_t*>(f.draws);
         const vintx draw = gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), inst);
