@@ -394,7 +394,26 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     // The fragment count in a local: through the job's pointer it was reloaded and stored
     // around every fragment written (the stores could alias it), a third of this loop.
     uint32_t fragments = job.fragments ? *job.fragmentCount : 0;
-    for (uint32_t bits = movemask(ok); bits != 0; bits &= bits - 1) {
+    const uint32_t okBits = movemask(ok);
+    if (okBits != 0 && fragmentBits == okBits) {
+        // Every kept lane as fragments, the common group of a dense mesh: each lane's slots
+        // written in turn and kept by advancing the count, with no branch on the lanes' data
+        // (the lanes before `count` only; the array has room for kMaxPixelFragments each).
+        const int lanes = count < uint32_t(kLanes) ? int(count) : kLanes;
+        const uint32_t instId = job.instId;
+        PixelFragment* const out = job.fragments;
+        for (int l = 0; l < lanes; ++l) {
+            const uint32_t primId = job.primIds ? job.primIds[uint32_t(triBuf[l])] : uint32_t(triBuf[l]);
+            const uint32_t keep = (okBits >> l) & 1u;
+            for (int j = 0; j < kMaxPixelFragments; ++j) {
+                out[fragments] = {fragmentKey[j][l], fragmentX[j][l], fragmentY[j][l], instId, primId};
+                fragments += keep & uint32_t(j < fragmentCount[l]);
+            }
+        }
+        *job.fragmentCount = fragments;
+        return;
+    }
+    for (uint32_t bits = okBits; bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
         const uint32_t primId = job.primIds ? job.primIds[uint32_t(triBuf[l])] : uint32_t(triBuf[l]);
         if ((fragmentBits >> l) & 1u) {
