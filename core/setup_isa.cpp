@@ -245,8 +245,12 @@ void setupGroup(const SetupRecordsJob& job, uint32_t first, uint32_t count, uint
     const vintx lane(step);
     const vmaskx valid = lane < vintx(int32_t(count));
     alignas(64) int32_t triBuf[kLanes];
-    for (int l = 0; l < kLanes; ++l)
-        triBuf[l] = int32_t(job.triangles[first + (uint32_t(l) < count ? uint32_t(l) : 0u)]);
+    if (count >= uint32_t(kLanes)) {  // a whole group: one load (a run holds no kSurvivorScalar entry)
+        store(triBuf, vintx::loadu(reinterpret_cast<const int32_t*>(job.triangles + first)));
+    } else {
+        for (int l = 0; l < kLanes; ++l)
+            triBuf[l] = int32_t(job.triangles[first + (uint32_t(l) < count ? uint32_t(l) : 0u)]);
+    }
     // The triangles are in order: the group's last valid lane has the highest.
     const uint32_t lastTri = job.triangles[first + (count < uint32_t(kLanes) ? count : uint32_t(kLanes)) - 1];
     const vintx tri = vintx::load(triBuf);
