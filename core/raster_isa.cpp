@@ -114,6 +114,9 @@ constexpr int kSmallAreaPixels = 4;
 
 // How many triangles ahead rasterBin prefetches their records.
 constexpr uint32_t kPrefetchAhead = 8;
+// Fragments ahead in a span whose line is prefetched: a bin's fragments were written by the
+// front end long before, and their loads were a fifth of raster's samples on MetalRough.
+constexpr uintptr_t kFragmentPrefetchAhead = 16;
 
 // A fragment at a depth tie (key == old) wins where the stored pixel's triangle comes later
 // in (instId, primId) order, the contract's submission order (raster.h), whatever order the
@@ -297,9 +300,15 @@ void rasterBin(const RasterBinJob& job) {
     // The fragments, before the deferred triangles, whose tile floors they may raise. A
     // fragment is a small triangle's one covered pixel: its key already clamped, so the
     // depth test and the tie rule are all that is left.
-    for (uint32_t s = 0; s < job.fragmentSpans; ++s)
-        for (uint32_t n = 0; n < job.fragments[s].count; ++n) {
-            const PixelFragment& f = job.fragments[s].data[n];
+    for (uint32_t s = 0; s < job.fragmentSpans; ++s) {
+        const PixelFragment* const data = job.fragments[s].data;
+        const uint32_t count = job.fragments[s].count;
+        for (uint32_t n = 0; n < count; ++n) {
+            // As an integer address: past the span's end a prefetch is harmless, pointer
+            // arithmetic is not.
+            __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<uintptr_t>(data + n) +
+                                                             kFragmentPrefetchAhead * sizeof(PixelFragment)));
+            const PixelFragment& f = data[n];
             const int i = tileMajorIndex(f.x - bin.x0, f.y - bin.y0, tilesX);
             const double old = job.scratchDepth[i];
             if (f.key > old ||
@@ -309,6 +318,7 @@ void rasterBin(const RasterBinJob& job) {
                 job.scratchPrim[i] = f.primId;
             }
         }
+    }
     if (job.deferredCount > 0) {
         computeTileFloors(job, tilesX * tilesY);
         for (uint32_t n = 0; n < job.deferredCount; ++n) {
