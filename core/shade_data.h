@@ -107,16 +107,15 @@ struct ShadeFrame {
 };
 
 /// The size of one draw's streams that shading reads (indices, clip rows and the normal and
-/// colour rows it uses) from which buildShadeData turns prefetching on. Per draw, not for
-/// the frame: MetalRoughSpheresNoTextures' 100 spheres (31 MB together, 0.3 MB each) shade
-/// 1.4-3.5% faster without it (3 runs of bench --versus "--shade-prefetch off", 2 threads,
-/// on the 2-core AVX-512 Xeon VM), and the single-mesh scenes below are unchanged by that.
-/// Measured on the
+/// colour rows it uses) from which buildShadeData turns prefetching on. Measured on the
 /// 2-core EPYC VM (Zen 3, 512 KiB L2 a core, 32 MiB L3), 2 threads, frames alternating with
 /// and without it in one run: the Stanford bunny (1.8 MB) 1.05-1.09x and procedural spheres
 /// of 100k, 200k and 400k triangles (2.6, 5 and 10 MB) 1.10-1.14x, 1.08-1.11x and
 /// 1.01-1.03x slower with it; the 1M-triangle sphere (26 MB) 0.96-0.97x and the dragon
-/// (23 MB) 0.91-0.92x faster.
+/// (23 MB) 0.91-0.92x faster. Per draw, not per frame: MetalRoughSpheresNoTextures' 100
+/// spheres (31 MB together, 0.3 MB each) shade 0.4-3.5% faster without it on the 2-core
+/// AVX-512 Xeon VM (bench --versus, 2 threads, 7 runs; on the EPYC VM they were 3% faster
+/// with it, so this part of the rule is the Xeon's), the single-mesh scenes unchanged.
 inline constexpr size_t kShadePrefetchMinBytes = size_t(16) << 20;
 
 /// One bin's shading job: VB in, frame targets out, both row-major.
