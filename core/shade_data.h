@@ -106,16 +106,18 @@ struct ShadeFrame {
     bool prefetch;
 };
 
-/// The size of one draw's streams that shading reads (indices, clip rows and the normal and
-/// colour rows it uses) from which buildShadeData turns prefetching on. Measured on the
-/// 2-core EPYC VM (Zen 3, 512 KiB L2 a core, 32 MiB L3), 2 threads, frames alternating with
-/// and without it in one run: the Stanford bunny (1.8 MB) 1.05-1.09x and procedural spheres
-/// of 100k, 200k and 400k triangles (2.6, 5 and 10 MB) 1.10-1.14x, 1.08-1.11x and
-/// 1.01-1.03x slower with it; the 1M-triangle sphere (26 MB) 0.96-0.97x and the dragon
-/// (23 MB) 0.91-0.92x faster. Per draw, not per frame: MetalRoughSpheresNoTextures' 100
-/// spheres (31 MB together, 0.3 MB each) shade 0.4-3.5% faster without it on the 2-core
-/// AVX-512 Xeon VM (bench --versus, 2 threads, 7 runs; on the EPYC VM they were 3% faster
-/// with it, so this part of the rule is the Xeon's), the single-mesh scenes unchanged.
+/// The size of the streams shading reads (indices, clip rows and the normal and colour rows
+/// it uses), all of a frame's draws together, from which buildShadeData turns prefetching
+/// on. Measured on the 2-core EPYC VM (Zen 3, 512 KiB L2 a core, 32 MiB L3), 2 threads,
+/// frames alternating with and without it in one run: the Stanford bunny (1.8 MB)
+/// 1.05-1.09x and procedural spheres of 100k, 200k and 400k triangles (2.6, 5 and 10 MB)
+/// 1.10-1.14x, 1.08-1.11x and 1.01-1.03x slower with it; the 1M-triangle sphere (26 MB)
+/// 0.96-0.97x and the dragon (23 MB) 0.91-0.92x faster. MetalRoughSpheresNoTextures' 100
+/// spheres (31 MB together, 0.3 MB each): 0.934-0.954x with it on the same EPYC (bench
+/// --versus "--shade-prefetch on", 20 frame pairs, 3 runs at 1 thread and 3 at 2, all
+/// faster), where on the 2-core AVX-512 Xeon VM (48 MiB L3) they were 0.4-3.5% slower
+/// with it (7 runs); the rule was per draw for the Xeon's sake and is per frame since
+/// 2026-12-22 for the EPYC's larger gain. The single-mesh scenes are the same either way.
 inline constexpr size_t kShadePrefetchMinBytes = size_t(16) << 20;
 
 /// One bin's shading job: VB in, frame targets out, both row-major.

@@ -239,16 +239,16 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     f.anyNormals = anyNormals;
     f.anyScalarPath = !specialise || (allFlags & kDrawScalarPath);
     f.anyDoubleSided = anyDoubleSided;
-    // The largest draw's streams: a bin shows a few draws at most, so many small ones (each
-    // in cache while its pixels are shaded) need no prefetching, however large together.
-    size_t drawStreamBytes = 0;
+    // The frame's streams, all draws together: many small draws (MetalRoughSpheres' 100
+    // spheres, 0.3 MB each) miss in cache as one big one does, once together they outgrow
+    // it (shade_data.h has the numbers of both rules).
+    size_t frameStreamBytes = 0;
     for (size_t d = 0; d < drawCount; ++d) {
         const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
-        drawStreamBytes = std::max(drawStreamBytes, sizeof(uint32_t) * prim.indices.size() +
-                                                        prim.positions.size() * sizeof(float) *
-                                                            (4 + (anyNormals ? 3 : 0) + (anyColors ? 4 : 0)));
+        frameStreamBytes += sizeof(uint32_t) * prim.indices.size() +
+                            prim.positions.size() * sizeof(float) * (4 + (anyNormals ? 3 : 0) + (anyColors ? 4 : 0));
     }
-    f.prefetch = prefetch.value_or(drawStreamBytes >= kShadePrefetchMinBytes);
+    f.prefetch = prefetch.value_or(frameStreamBytes >= kShadePrefetchMinBytes);
 }
 
 }  // namespace tessera

@@ -142,7 +142,7 @@ TEST(Kernels, ShadingFromTheRasterScratchEqualsShadingTheVisibilityBuffer) {
 // ahead, into the next row of the bin where its rows are whole vectors: forced on and off,
 // every ISA gives the same targets bit for bit, for bins that are whole vectors (8, 64, 136)
 // or, at the right edge of a 517-pixel frame, not. The default follows the streams' size:
-// off for these small scenes, on for a million triangles.
+// off for these small scenes, on for a million triangles, in one draw or many.
 TEST(Kernels, ShadingPrefetchesChangeNoBit) {
     const std::vector<scene::Scene> scenes = testScenes();
     for (const scene::Scene& s : scenes)
@@ -173,8 +173,9 @@ TEST(Kernels, ShadingPrefetchesChangeNoBit) {
     ShadeData data;
     buildShadeData(big, transformVertices(big, resolveCamera(big, {}, 64, 48)), data);
     EXPECT_TRUE(data.frame.prefetch);
-    // The rule is per draw: 200 draws of a 20k-triangle sphere (each about 0.5 MB of
-    // streams, 100 MB together, as MetalRoughSpheresNoTextures' spheres) stay without.
+    // The rule is per frame: 200 draws of a 20k-triangle sphere (each about 0.5 MB of
+    // streams, 100 MB together, as MetalRoughSpheresNoTextures' spheres) prefetch, and 20
+    // of them (10 MB) do not.
     scene::Scene many = scene::makeBuiltinScene("sphere:20000");
     ASSERT_EQ(many.draws.size(), 1u);
     for (uint32_t i = 1; i < 200; ++i) {
@@ -185,7 +186,11 @@ TEST(Kernels, ShadingPrefetchesChangeNoBit) {
     }
     ShadeData manyData;
     buildShadeData(many, transformVertices(many, resolveCamera(many, {}, 64, 48)), manyData);
-    EXPECT_FALSE(manyData.frame.prefetch);
+    EXPECT_TRUE(manyData.frame.prefetch);
+    many.draws.resize(20);
+    ShadeData fewData;
+    buildShadeData(many, transformVertices(many, resolveCamera(many, {}, 64, 48)), fewData);
+    EXPECT_FALSE(fewData.frame.prefetch);
 }
 
 // The render and bench commands leave the depth keys out of the visibility buffer
