@@ -21,10 +21,12 @@ void BinGrid::reset(int w, int h, int size) {
         for (auto& l : lists) l.clear();  // keep the capacity of the last frame
         for (auto& l : deferred) l.clear();
         for (auto& l : fragments) l.clear();
+        for (auto& l : candidates) l.clear();
     } else {
         lists.assign(n, {});
         deferred.assign(n, {});
         fragments.assign(n, {});
+        candidates.assign(n, {});
     }
 }
 
@@ -42,6 +44,7 @@ void ThreadBinLists::clear() {
         lists[bin].clear();
         deferred[bin].clear();
         fragments[bin].clear();
+        candidates[bin].clear();
         isTouched[bin] = 0;
     }
     touched.clear();
@@ -83,6 +86,7 @@ void fitGrid(const BinGrid& grid, ThreadBinLists& lists) {
     lists.lists.assign(grid.binCount(), {});
     lists.deferred.assign(grid.binCount(), {});
     lists.fragments.assign(grid.binCount(), {});
+    lists.candidates.assign(grid.binCount(), {});
     lists.isTouched.assign(grid.binCount(), 0);
     lists.touched.clear();
 }
@@ -121,6 +125,27 @@ void binFragments(const BinGrid& grid, const PixelFragment* fragments, uint32_t 
     }
 }
 
+void binCandidates(const BinGrid& grid, const BackFaceCandidate* candidates, uint32_t count,
+                   const SetupRecordsJob* source, ThreadBinLists& lists) {
+    fitGrid(grid, lists);
+    lists.candidateSource = source;
+    const int shift = (grid.binSize & (grid.binSize - 1)) == 0 ? __builtin_ctz(unsigned(grid.binSize)) : -1;
+    uint32_t lastBin = ~0u;
+    std::vector<BackFaceCandidate>* list = nullptr;
+    for (uint32_t i = 0; i < count; ++i) {
+        const BackFaceCandidate& c = candidates[i];
+        const uint32_t bx = shift >= 0 ? uint32_t(c.x0) >> shift : uint32_t(c.x0 / grid.binSize);
+        const uint32_t by = shift >= 0 ? uint32_t(c.y0) >> shift : uint32_t(c.y0 / grid.binSize);
+        const uint32_t bin = by * uint32_t(grid.binsX) + bx;
+        if (bin != lastBin) {
+            touch(lists, bin);
+            list = &lists.candidates[bin];
+            lastBin = bin;
+        }
+        list->push_back(c);
+    }
+}
+
 void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
     // Each bin's source chunks, in chunk order: one pass over the touched bins (a few per
     // chunk), on this thread; then the copies, parallel over bins.
@@ -148,6 +173,10 @@ void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
         for (uint32_t c : sources[bin]) {
             const std::vector<PixelFragment>& src = chunks[c].fragments[bin];
             if (!src.empty()) grid.fragments[bin].push_back({src.data(), uint32_t(src.size())});
+            const std::vector<BackFaceCandidate>& candidates = chunks[c].candidates[bin];
+            if (!candidates.empty())
+                grid.candidates[bin].push_back(
+                    {candidates.data(), uint32_t(candidates.size()), chunks[c].candidateSource});
         }
     });
 }

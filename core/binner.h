@@ -20,7 +20,8 @@ namespace tessera {
 /// arrays, which stay put until the frame is rasterized. And per bin the pixel fragments
 /// (setup_triangle.h) of the triangles that cover one or two centres, where the front end
 /// asks for them: spans of the chunks' own per-bin arrays (ThreadBinLists), not copies,
-/// which raster reads in place (their order is irrelevant to it, raster.h).
+/// which raster reads in place (their order is irrelevant to it, raster.h). And likewise
+/// the back-face candidates (setup_triangle.h BackFaceCandidate) whose boxes lie in the bin.
 struct BinGrid {
     int binSize = kDefaultBinSize;  // pixels; a multiple of kTileSize
     int binsX = 0, binsY = 0;
@@ -28,6 +29,7 @@ struct BinGrid {
     std::vector<std::vector<const SetupTriangle*>> lists;     // binsY * binsX, row-major
     std::vector<std::vector<const SetupTriangle*>> deferred;  // the same bins
     std::vector<std::vector<FragmentSpan>> fragments;         // the same bins
+    std::vector<std::vector<CandidateSpan>> candidates;       // the same bins
     // mergeBinLists' scratch: per bin, the chunks with entries for it, in chunk order.
     std::vector<std::vector<uint32_t>> sourceChunks;
 
@@ -35,7 +37,7 @@ struct BinGrid {
     RectPx binRect(int bx, int by) const;
     size_t binCount() const { return lists.size(); }
     bool binEmpty(size_t bin) const {
-        return lists[bin].empty() && deferred[bin].empty() && fragments[bin].empty();
+        return lists[bin].empty() && deferred[bin].empty() && fragments[bin].empty() && candidates[bin].empty();
     }
 };
 
@@ -47,6 +49,8 @@ struct BinGrid {
 struct ThreadBinLists {
     std::vector<std::vector<const SetupTriangle*>> lists, deferred;
     std::vector<std::vector<PixelFragment>> fragments;
+    std::vector<std::vector<BackFaceCandidate>> candidates;
+    const SetupRecordsJob* candidateSource = nullptr;  // the chunk's draw's (CandidateSpan)
     std::vector<uint32_t> touched;
     std::vector<uint8_t> isTouched;  // per bin: in `touched` (one byte to test, not three lists)
 
@@ -63,6 +67,11 @@ void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first
 
 /// Appends each fragment to the list of the bin of its pixel (lists.fragments).
 void binFragments(const BinGrid& grid, const PixelFragment* fragments, uint32_t count, ThreadBinLists& lists);
+
+/// Appends each candidate to the list of the bin that holds its box, `source` its draw's
+/// records job (CandidateSpan).
+void binCandidates(const BinGrid& grid, const BackFaceCandidate* candidates, uint32_t count,
+                   const SetupRecordsJob* source, ThreadBinLists& lists);
 
 /// Concatenates chunk lists into the grid, chunk by chunk: submission order is kept
 /// whatever the thread count; the fragments as spans of the chunks' arrays, which must

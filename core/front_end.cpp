@@ -30,6 +30,12 @@ struct Chunk {
     bool wantFragments = false;  // FrontEndOptions::pixelFragments, where it applies
     uint8_t* facing = nullptr;   // FrontEndOptions::facing: the draw's table, where it has one
     FrontEndStats stats;
+    // FrontEndOptions::backFaceCandidates, where it applies (a double-sided draw, bins of a
+    // power of two): the chunk's candidates, its draw's records job for raster, and the
+    // bin size their boxes must keep within, as a shift.
+    BackFaceCandidates* candidates = nullptr;
+    SetupRecordsJob* candidateSource = nullptr;
+    int binShift = 0;
 };
 
 inline bool farEdgeMayCrossView(uint32_t a, uint32_t b) {
@@ -67,6 +73,14 @@ public:
     void run() {
         chunk_.out.clear();
         chunk_.fragments.clear();
+        if (chunk_.candidates) {
+            chunk_.candidates->clear();
+            if (useKernel_) {
+                *chunk_.candidateSource = recordsJob();
+            } else {
+                chunk_.candidates = nullptr;  // the scalar way sets every survivor up
+            }
+        }
         chunk_.stats.trianglesIn += chunk_.count;
         const uint32_t end = chunk_.first + chunk_.count;
         // Runs of triangles outside the clusters dropped whole (cluster_cull.h; chunks start
@@ -113,21 +127,32 @@ private:
         // 84 KB each: front end 22.7 -> 21.9 ms without it, 1 thread, 6 alternating runs).
         job.clip = clip_.size_bytes() >= kClipPrefetchMinBytes ? &clip_.data()->x : nullptr;
         job.facing = chunk_.facing;
+        BackFaceCandidates* candidates = chunk_.candidates;
+        const size_t candidateBase = candidates ? candidates->size() : 0;
+        if (candidates) {
+            candidates->resize(candidateBase + job.count);  // unwritten (front_end.h)
+            job.candidates = candidates->data() + candidateBase;
+            job.candidateDepth = &clip_.data()->x + (perspective_ ? 3 : 2);
+            job.binShift = chunk_.binShift;
+        }
         SetupClassifyResult result;
         job.result = &result;
         kernels_.classifySetup(job);
         chunk_.stats.refusedBeyondLimit += result.refused;
         chunk_.stats.culledBackFace += result.culledBack;
         chunk_.stats.coverNoCentre += result.noCentre;
+        if (candidates) candidates->resize(candidateBase + result.candidates);
+        chunk_.stats.backFaceCandidates += result.candidates;
+        const uint32_t survivors = result.survivors;
         // Runs of survivors to set up go to the records kernel, in order; the few the
         // classifier left undecided between them go the scalar way.
-        for (uint32_t i = 0; i < result.survivors;) {
+        for (uint32_t i = 0; i < survivors;) {
             if (survivor_[i] & kSurvivorScalar) {
                 assemble(survivor_[i++] & ~kSurvivorScalar);
                 continue;
             }
             uint32_t j = i + 1;
-            while (j < result.survivors && !(survivor_[j] & kSurvivorScalar)) ++j;
+            while (j < survivors && !(survivor_[j] & kSurvivorScalar)) ++j;
             setupRun(survivor_ + i, j - i);
             i = j;
         }
@@ -171,24 +196,33 @@ private:
         setupClipped(t, idx);
     }
 
-    // Stage 3 of `count` unclipped triangles the classifier kept, by the records kernel,
-    // straight into the chunk's array.
-    void setupRun(const uint32_t* triangles, uint32_t count) {
-        SetupRecords& out = chunk_.out;
-        const size_t base = out.size();
-        out.resize(base + count);  // unwritten (front_end.h): the kernel writes them
+    // The records kernel's job for this draw, without its triangles and outputs.
+    SetupRecordsJob recordsJob() const {
         SetupRecordsJob job;
         job.indices = indices_;
         job.indexCount = prim_.indices.size();
         job.primIds = primIds_;
-        job.triangles = triangles;
-        job.count = count;
+        job.triangles = nullptr;
+        job.count = 0;
         job.snapped = snapped_.data();
         job.clip = &clip_.data()->x;
         job.width = W_;
         job.height = H_;
         job.perspective = perspective_;
         job.instId = draw_.instId;
+        job.out = nullptr;
+        return job;
+    }
+
+    // Stage 3 of `count` unclipped triangles the classifier kept, by the records kernel,
+    // straight into the chunk's array.
+    void setupRun(const uint32_t* triangles, uint32_t count) {
+        SetupRecords& out = chunk_.out;
+        const size_t base = out.size();
+        out.resize(base + count);  // unwritten (front_end.h): the kernel writes them
+        SetupRecordsJob job = recordsJob();
+        job.triangles = triangles;
+        job.count = count;
         job.out = out.data() + base;
         PixelFragments& fragments = chunk_.fragments;
         const size_t fragmentBase = fragments.size();
@@ -289,6 +323,14 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
     scratch.setup.resize(chunkCount);
     scratch.fragments.resize(chunkCount);
     scratch.bins.resize(chunkCount);
+    scratch.candidates.resize(chunkCount);
+    scratch.candidateSources.resize(chunkCount);
+    // Candidates need bins of a power of two (the classifier tests their boxes with shifts),
+    // which the default is.
+    const bool powerOfTwo = binSize > 0 && (binSize & (binSize - 1)) == 0;
+    const bool candidates =
+        options.backFaceCandidates && options.deferBackFaces && options.pixelFragments && powerOfTwo;
+    const int binShift = powerOfTwo ? __builtin_ctz(unsigned(binSize)) : 0;
     std::vector<Chunk> chunks;
     chunks.reserve(chunkCount);
     for (uint32_t d = 0; d < scene.draws.size(); ++d) {
@@ -296,9 +338,14 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
         uint8_t* facing = options.facing && d < options.facing->size() && (*options.facing)[d].size() == n
                               ? (*options.facing)[d].data()
                               : nullptr;
-        for (uint32_t first = 0; first < n; first += kChunkTriangles)
-            chunks.push_back(Chunk{d, first, std::min(kChunkTriangles, n - first), scratch.setup[chunks.size()],
-                                   scratch.fragments[chunks.size()], options.pixelFragments, facing, {}});
+        const bool drawCandidates = candidates && scene.materialOf(scene.draws[d]).doubleSided;
+        for (uint32_t first = 0; first < n; first += kChunkTriangles) {
+            const size_t c = chunks.size();
+            chunks.push_back(Chunk{d, first, std::min(kChunkTriangles, n - first), scratch.setup[c],
+                                   scratch.fragments[c], options.pixelFragments, facing, {},
+                                   drawCandidates ? &scratch.candidates[c] : nullptr,
+                                   &scratch.candidateSources[c], binShift});
+        }
     }
     grid.reset(g.camera.width, g.camera.height, binSize);
     // Per draw, the cluster test's constants (none where the scene has no bounds for it).
@@ -326,6 +373,9 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
                                     : nullptr;
         binTriangles(grid, chunks[i].out.data(), 0, uint32_t(chunks[i].out.size()), bins, facing);
         binFragments(grid, chunks[i].fragments.data(), uint32_t(chunks[i].fragments.size()), bins);
+        if (chunks[i].candidates)
+            binCandidates(grid, chunks[i].candidates->data(), uint32_t(chunks[i].candidates->size()),
+                          chunks[i].candidateSource, bins);
     });
     // Merge in chunk order: every bin keeps submission order.
     mergeBinLists(grid, scratch.bins);
@@ -339,6 +389,7 @@ void runFrontEnd(const scene::Scene& scene, const FrameGeometry& g, int binSize,
             stats->clipped += c.stats.clipped;
             stats->refusedBeyondLimit += c.stats.refusedBeyondLimit;
             stats->coverNoCentre += c.stats.coverNoCentre;
+            stats->backFaceCandidates += c.stats.backFaceCandidates;
             stats->setupTriangles += c.out.size();
         }
         for (const auto& l : grid.lists) stats->binEntries += l.size();

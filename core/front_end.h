@@ -13,6 +13,7 @@
 
 #include "core/binner.h"
 #include "core/cluster_cull.h"
+#include "core/kernels.h"
 #include "core/triangle_setup.h"
 #include "core/vertex_stage.h"
 #include "scene/scene.h"
@@ -34,6 +35,10 @@ struct FrontEndStats {
     uint64_t deferredEntries = 0;  // of those, double-sided back faces deferred (BinGrid)
     uint64_t pixelFragments = 0;   // covered centres binned as fragments (BinGrid), not as
                                    // records (not in binEntries)
+    uint64_t backFaceCandidates = 0;  // small double-sided back faces put off to raster's
+                                      // test (BinGrid::candidates), not set up here
+    uint64_t candidatesSetUp = 0;  // of those, set up by raster (Renderer: the rest lay
+                                   // behind what the bin held); not counted in runFrontEnd
 };
 
 /// What the front end may reorder or resolve early. The image is the same either way:
@@ -53,6 +58,10 @@ struct FrontEndOptions {
     /// records and fragments keep their primIds. `clusters` must then be built for the
     /// same order (buildClusterCulling's `order`): other cluster bounds are not used.
     const TriangleOrders* order = nullptr;
+    /// With deferBackFaces and pixelFragments: the small back faces of double-sided draws
+    /// go to raster as candidates (setup_triangle.h BackFaceCandidate), set up there only
+    /// where the keys already under their box do not hide them.
+    bool backFaceCandidates = true;
 };
 
 /// An allocator whose resize() leaves new elements unwritten instead of zeroing them: the
@@ -76,12 +85,16 @@ struct UnwrittenAllocator : std::allocator<T> {
 using SetupRecords = std::vector<SetupTriangle, UnwrittenAllocator<SetupTriangle>>;
 /// One chunk's pixel fragments (setup_triangle.h), in submission order.
 using PixelFragments = std::vector<PixelFragment, UnwrittenAllocator<PixelFragment>>;
+/// One chunk's back-face candidates (setup_triangle.h), in submission order.
+using BackFaceCandidates = std::vector<BackFaceCandidate, UnwrittenAllocator<BackFaceCandidate>>;
 
 /// What the front end keeps between frames: the set-up triangles, one array per chunk (the
 /// bins point into them, so they are never copied), and the per-chunk bin lists.
 struct FrontEndScratch {
     std::vector<SetupRecords> setup;  // per chunk
     std::vector<PixelFragments> fragments;  // per chunk
+    std::vector<BackFaceCandidates> candidates;  // per chunk
+    std::vector<SetupRecordsJob> candidateSources;  // per chunk: its draw's records job
     std::vector<ThreadBinLists> bins;               // per chunk
 };
 

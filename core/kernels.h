@@ -47,6 +47,16 @@ struct RasterBinJob {
     uint32_t* scratchInst;
     uint32_t* scratchPrim;
     double* scratchTileFloor = nullptr;  // binTiles entries; needed where deferredCount > 0
+    // The bin's back-face candidates (BinGrid), after the fragments: each set up, by this
+    // ISA's records kernel, only where the keys stored under its box do not all exceed its
+    // largest key (raster.h). Scratch for that: room for the longest span's count of
+    // triangle positions and records and twice that of fragments.
+    const CandidateSpan* candidates = nullptr;
+    uint32_t candidateSpans = 0;
+    uint32_t* candidateTriangles = nullptr;
+    SetupTriangle* candidateRecords = nullptr;
+    PixelFragment* candidateFragments = nullptr;
+    uint32_t* candidatesSetUp = nullptr;  // out, where set: how many were set up
 };
 using RasterBinFn = void (*)(const RasterBinJob& job);
 
@@ -83,6 +93,7 @@ struct SetupClassifyResult {
     uint32_t refused = 0;     // an edge beyond the exactness limit that may cross the view
     uint32_t culledBack = 0;  // back faces of a single-sided material
     uint32_t noCentre = 0;    // a small box (kSmallBoxPixels) and no centre in it covered
+    uint32_t candidates = 0;  // entries written to SetupClassifyJob::candidates
     // The other drops are counted nowhere: a repeated vertex, all three vertices beyond one
     // frustum plane, zero snapped area, no viewport centre in the box.
 };
@@ -118,6 +129,15 @@ struct SetupClassifyJob {
     uint8_t* facing = nullptr;
     // The primId of each position (TriangleOrder::primIdOf); null: the position is the primId.
     const uint32_t* primIds = nullptr;
+    // Optional, for a double-sided draw: where set, the back faces that may become fragments
+    // (a box of at most kSmallBoxPixels, a covered centre found) and whose box lies in one
+    // bin of 2^binShift pixels go to `candidates` in order (setup_triangle.h
+    // BackFaceCandidate; room for `count`), not to `survivor`. Their `nearest` is the least
+    // of candidateDepth[4 v] over their vertices v: the clip rows' w, or z for an
+    // orthographic camera.
+    BackFaceCandidate* candidates = nullptr;
+    const float* candidateDepth = nullptr;
+    int binShift = 0;
 };
 using SetupClassifyFn = void (*)(const SetupClassifyJob& job);
 

@@ -50,8 +50,15 @@ void RasterScratch::reserveFor(int binSize) {
     }
 }
 
-void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, VisibilityBuffer& vb,
-               RasterScratch& scratch) {
+void RasterScratch::reserveCandidates(size_t longestSpan) {
+    if (candidateTriangles.size() >= longestSpan) return;
+    candidateTriangles.resize(longestSpan);
+    candidateRecords.resize(longestSpan);
+    candidateFragments.resize(size_t(kMaxPixelFragments) * longestSpan);
+}
+
+uint32_t rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, VisibilityBuffer& vb,
+                   RasterScratch& scratch) {
     scratch.reserveFor(grid.binSize);
     const std::vector<const SetupTriangle*>& list = grid.lists[bin];
     RasterBinJob job;
@@ -74,7 +81,20 @@ void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, Visi
     job.scratchInst = scratch.inst.data();
     job.scratchPrim = scratch.prim.data();
     job.scratchTileFloor = scratch.tileFloor.data();
+    uint32_t candidatesSetUp = 0;
+    if (bin < grid.candidates.size() && !grid.candidates[bin].empty()) {
+        size_t longest = 0;
+        for (const CandidateSpan& span : grid.candidates[bin]) longest = std::max(longest, size_t(span.count));
+        scratch.reserveCandidates(longest);
+        job.candidates = grid.candidates[bin].data();
+        job.candidateSpans = uint32_t(grid.candidates[bin].size());
+        job.candidateTriangles = scratch.candidateTriangles.data();
+        job.candidateRecords = scratch.candidateRecords.data();
+        job.candidateFragments = scratch.candidateFragments.data();
+        job.candidatesSetUp = &candidatesSetUp;
+    }
     kernels.rasterBin(job);
+    return candidatesSetUp;
 }
 
 }  // namespace tessera

@@ -34,7 +34,12 @@ struct RasterScratch {
     std::vector<double> depth;
     std::vector<uint32_t> inst, prim;
     std::vector<double> tileFloor;  // per tile, for the deferred triangles
+    // The back-face candidates' setup (RasterBinJob): positions, records, fragments.
+    std::vector<uint32_t> candidateTriangles;
+    std::vector<SetupTriangle> candidateRecords;
+    std::vector<PixelFragment> candidateFragments;
     void reserveFor(int binSize);
+    void reserveCandidates(size_t longestSpan);
 };
 
 /// Rasterizes every triangle of bin `bin` into `vb` with the kernel table's ISA: a fragment
@@ -45,15 +50,20 @@ struct RasterScratch {
 /// fragments, and the buffer stays the same. The in-order list first, then the bin's pixel
 /// fragments (setup_triangle.h: each a depth test and a write, where its triangle as a
 /// record would have cost the setup of a small triangle's tiles, about 340 instructions a
-/// record on the Stanford dragon, callgrind), then the deferred triangles (BinGrid). What
-/// deferral buys: a deferred triangle cannot take a pixel whose stored key is above its
-/// own nearest key, so it skips a tile whose farthest stored key (its floor, computed once
-/// before the deferred list) is above that, and in the other tiles leaves those pixels out
-/// before the coverage test (a compare per row group). On a closed double-sided mesh that
-/// is most back faces: drawn after the front faces that hide them, where in submission
-/// order the two interleave. Called per worker thread on its own bin, with that thread's
-/// scratch.
-void rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, VisibilityBuffer& vb,
-               RasterScratch& scratch);
+/// record on the Stanford dragon, callgrind), then the back-face candidates, then the
+/// deferred triangles (BinGrid). What deferral buys: a deferred triangle cannot take a pixel
+/// whose stored key is above its own nearest key, so it skips a tile whose farthest stored
+/// key (its floor, computed once before the deferred list) is above that, and in the other
+/// tiles leaves those pixels out before the coverage test (a compare per row group). On a
+/// closed double-sided mesh that is most back faces: drawn after the front faces that hide
+/// them, where in submission order the two interleave. A candidate (a back face small
+/// enough to be a fragment or two) goes further: the front end did not set it up, and it is
+/// set up here only where some pixel of its box holds a key not above its nearest (the
+/// records kernel's own bound, so the test is exact); behind the front of a closed mesh
+/// that is none, and it costs a few loads and compares instead of a record's setup, its
+/// fragments and their binning. Called per worker thread on its own bin, with that
+/// thread's scratch. Returns how many candidates were set up.
+uint32_t rasterBin(const KernelTable& kernels, const BinGrid& grid, size_t bin, VisibilityBuffer& vb,
+                   RasterScratch& scratch);
 
 }  // namespace tessera

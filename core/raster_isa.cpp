@@ -246,6 +246,103 @@ TESSERA_FORCEINLINE void rasterTriangle(const RasterBinJob& job, const SetupTria
     }
 }
 
+// Fragments into the scratch. A fragment is a small triangle's one covered pixel: its key
+// already clamped, so the depth test and the tie rule are all that is left.
+TESSERA_FORCEINLINE void drawFragments(const RasterBinJob& job, const PixelFragment* data, uint32_t count, int tilesX) {
+    const RectPx& bin = job.binRect;
+    for (uint32_t n = 0; n < count; ++n) {
+        // As an integer address: past the span's end a prefetch is harmless, pointer
+        // arithmetic is not.
+        __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<uintptr_t>(data + n) +
+                                                         kFragmentPrefetchAhead * sizeof(PixelFragment)));
+        const PixelFragment& f = data[n];
+        const int i = tileMajorIndex(f.x - bin.x0, f.y - bin.y0, tilesX);
+        const double old = job.scratchDepth[i];
+        if (f.key > old || (f.key == old && winsTie(f.instId, f.primId, job.scratchInst[i], job.scratchPrim[i]))) {
+            job.scratchDepth[i] = f.key;
+            job.scratchInst[i] = f.instId;
+            job.scratchPrim[i] = f.primId;
+        }
+    }
+}
+
+// Of the candidates c[0, n) (n <= kLanes), those that may show, their positions appended
+// to `kept` in order, their count returned. A candidate's fragments and pixels lie in its
+// box, and every key its setup can give is at most the records kernel's keyMax: 1 / min w,
+// or max -z = -(min z) orthographic, from the least w or z the classifier stored (the
+// conversion to double is exact and min commutes with it: the same bits). Stored keys only
+// grow. So where every pixel of the box already holds a key above that bound, nothing of
+// the triangle can be drawn (a tie needs equal keys), and it is dropped unset-up: exact.
+uint32_t keepCandidates(const RasterBinJob& job, bool perspective, const BackFaceCandidate* c, uint32_t n,
+                        int tilesX, uint32_t* kept) {
+    alignas(64) int32_t position[kLanes], boxX[kLanes], boxY[kLanes], boxW[kLanes], boxPixels[kLanes];
+    alignas(64) float nearest[kLanes];
+    for (int l = 0; l < kLanes; ++l) {
+        const BackFaceCandidate& e = c[uint32_t(l) < n ? uint32_t(l) : 0u];
+        position[l] = int32_t(e.position);
+        nearest[l] = e.nearest;
+        boxX[l] = int32_t(e.x0) - job.binRect.x0;  // from the bin's first pixel
+        boxY[l] = int32_t(e.y0) - job.binRect.y0;
+        boxW[l] = e.width;
+        boxPixels[l] = int32_t(e.width) * int32_t(e.height);
+    }
+    const vdoublex least = toDouble(vfloatx::load(nearest));
+    const vdoublex bound = perspective ? vdoublex(1.0) / least : least * vdoublex(-1.0);
+    // The box's pixels row by row, a lane dropping out at its first pixel that may show.
+    const vintx x0 = vintx::load(boxX), y0 = vintx::load(boxY), width = vintx::load(boxW);
+    const vintx pixels = vintx::load(boxPixels);
+    vmaskx hidden = vintx(step) < vintx(int32_t(n));
+    vintx dx(zero), dy(zero);
+    alignas(64) int32_t at[kLanes];
+    alignas(64) double stored[kLanes];
+    for (int i = 0; i < int(kSmallBoxPixels); ++i) {
+        const vmaskx live = hidden & (vintx(i) < pixels);
+        if (none(live)) break;
+        const vintx x = x0 + dx, y = y0 + dy;
+        const vintx tile = (y >> 3) * vintx(tilesX) + (x >> 3);  // tileMajorIndex, kTileSize 8
+        store(at, select(live, (tile << 6) + ((y & vintx(7)) << 3) + (x & vintx(7)), vintx(zero)));
+        for (int l = 0; l < kLanes; ++l) stored[l] = job.scratchDepth[at[l]];
+        hidden = hidden & (~live | (vdoublex::loadu(stored) > bound));
+        dx = dx + vintx(1);
+        const vmaskx wrap = dx == width;
+        dx = select(wrap, vintx(zero), dx);
+        dy = select(wrap, dy + vintx(1), dy);
+    }
+    const uint32_t keep = movemask(~hidden) & ((n >= uint32_t(kLanes) ? 0u : 1u << n) - 1u);
+    uint32_t count = 0;
+    for (uint32_t bits = keep; bits != 0; bits &= bits - 1) kept[count++] = uint32_t(position[__builtin_ctz(bits)]);
+    return count;
+}
+static_assert(kTileSize == 8, "keepCandidates computes tileMajorIndex with shifts");
+
+// The candidates of the bin (RasterBinJob): each span's that may show set up by the records
+// kernel of this ISA, then drawn as any fragments and records are.
+void drawCandidates(const RasterBinJob& job, int tilesX, const GroupOffsets& o) {
+    uint32_t setUp = 0;
+    for (uint32_t s = 0; s < job.candidateSpans; ++s) {
+        const CandidateSpan& span = job.candidates[s];
+        uint32_t kept = 0;
+        for (uint32_t first = 0; first < span.count; first += uint32_t(kLanes)) {
+            const uint32_t n = span.count - first < uint32_t(kLanes) ? span.count - first : uint32_t(kLanes);
+            kept += keepCandidates(job, span.source->perspective, span.data + first, n, tilesX,
+                                   job.candidateTriangles + kept);
+        }
+        if (kept == 0) continue;
+        SetupRecordsJob r = *span.source;
+        r.triangles = job.candidateTriangles;
+        r.count = kept;
+        r.out = job.candidateRecords;
+        uint32_t fragmentCount = 0;
+        r.fragments = job.candidateFragments;
+        r.fragmentCount = &fragmentCount;
+        const uint32_t records = setupRecords(r);
+        drawFragments(job, job.candidateFragments, fragmentCount, tilesX);
+        for (uint32_t i = 0; i < records; ++i) rasterTriangle<false>(job, job.candidateRecords[i], tilesX, o);
+        setUp += kept;
+    }
+    if (job.candidatesSetUp) *job.candidatesSetUp = setUp;
+}
+
 // The floor of every tile of the bin: its farthest stored key (the background's -inf until
 // all 64 pixels are drawn), the bound rasterTriangle<true> tests first.
 TESSERA_FORCEINLINE void computeTileFloors(const RasterBinJob& job, int tiles) {
@@ -297,28 +394,10 @@ void rasterBin(const RasterBinJob& job) {
         prefetch(job.triangles, job.triangleCount, n);
         rasterTriangle<false>(job, *job.triangles[n], tilesX, o);
     }
-    // The fragments, before the deferred triangles, whose tile floors they may raise. A
-    // fragment is a small triangle's one covered pixel: its key already clamped, so the
-    // depth test and the tie rule are all that is left.
-    for (uint32_t s = 0; s < job.fragmentSpans; ++s) {
-        const PixelFragment* const data = job.fragments[s].data;
-        const uint32_t count = job.fragments[s].count;
-        for (uint32_t n = 0; n < count; ++n) {
-            // As an integer address: past the span's end a prefetch is harmless, pointer
-            // arithmetic is not.
-            __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<uintptr_t>(data + n) +
-                                                             kFragmentPrefetchAhead * sizeof(PixelFragment)));
-            const PixelFragment& f = data[n];
-            const int i = tileMajorIndex(f.x - bin.x0, f.y - bin.y0, tilesX);
-            const double old = job.scratchDepth[i];
-            if (f.key > old ||
-                (f.key == old && winsTie(f.instId, f.primId, job.scratchInst[i], job.scratchPrim[i]))) {
-                job.scratchDepth[i] = f.key;
-                job.scratchInst[i] = f.instId;
-                job.scratchPrim[i] = f.primId;
-            }
-        }
-    }
+    // The fragments, before the candidates and the deferred triangles, which the keys they
+    // store may hide.
+    for (uint32_t s = 0; s < job.fragmentSpans; ++s) drawFragments(job, job.fragments[s].data, job.fragments[s].count, tilesX);
+    if (job.candidateSpans > 0) drawCandidates(job, tilesX, o);
     if (job.deferredCount > 0) {
         computeTileFloors(job, tilesX * tilesY);
         for (uint32_t n = 0; n < job.deferredCount; ++n) {

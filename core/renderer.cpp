@@ -5,6 +5,7 @@
 // gives the same image.
 #include "core/renderer.h"
 
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <stdexcept>
@@ -85,7 +86,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_,
                 options_.clusterCulling ? &clusters_ : nullptr,
                 FrontEndOptions{options_.deferBackFaces, options_.pixelFragments, &geometry_.facing,
-                                &orders_});
+                                &orders_, options_.backFaceCandidates});
     local.frontEndMs = msSince(t1);
 
     const auto t2 = std::chrono::steady_clock::now();
@@ -94,6 +95,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise, options_.shadePrefetch);
     vb.resize(camera.width, camera.height, vb.keepDepthKey || !targets);
     if (targets) targets->resize(camera.width, camera.height, options_.normalLayer, options_.albedoLayer);
+    std::atomic<uint64_t> candidatesSetUp{0};
     parallelFor(size_t(0), grid_.binCount(), [&](size_t bin) {
         const RectPx rect = grid_.binRect(int(bin % size_t(grid_.binsX)), int(bin / size_t(grid_.binsX)));
         if (grid_.binEmpty(bin)) {
@@ -106,10 +108,12 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
         // Raster (the kernel clears the bin itself), then shade the bin from the raster
         // scratch while it is hot (the VB copy is streamed out, not read back).
         RasterScratch& scratch = rasterScratch();
-        rasterBin(*kernels_, grid_, bin, vb, scratch);
+        const uint32_t setUp = rasterBin(*kernels_, grid_, bin, vb, scratch);
+        if (setUp) candidatesSetUp.fetch_add(setUp, std::memory_order_relaxed);
         if (targets) shadeRectKernel(*kernels_, shadeData_.frame, vb, rect, *targets, &scratch);
     });
     local.rasterShadeMs = msSince(t2);
+    local.frontEnd.candidatesSetUp = candidatesSetUp.load();
     local.totalMs = msSince(t0);
     if (stats) *stats = local;
 }

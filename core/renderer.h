@@ -40,6 +40,8 @@ struct RenderOptions {
                                      // floor per tile (raster.h; exact likewise)
     bool pixelFragments = true;      // triangles of one or two pixel centres binned as
                                      // those pixels' fragments (front_end.h; exact likewise)
+    bool backFaceCandidates = true;  // with both above, small double-sided back faces set
+                                     // up in raster only where not hidden (raster.h; exact)
     std::optional<bool> shadePrefetch;  // shading fetches rows ahead: forced on or off (else
                                         // by the streams' size, shade_data.h; exact likewise)
 };

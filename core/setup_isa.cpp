@@ -195,7 +195,36 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     const uint32_t scalarBits = movemask(toScalar);
     const uint32_t keepBits = movemask(keep);
     const uint32_t backBits = job.facing ? movemask(back) : 0u;
-    for (uint32_t bits = keepBits; bits != 0; bits &= bits - 1) {
+    // Back faces that may become fragments, their box in one bin: candidates (kernels.h),
+    // for raster to set up only where nothing drawn before hides them.
+    uint32_t candidateBits = 0;
+    if (job.candidates) {
+        const int s = job.binShift;
+        const vmaskx oneBin = ((bx0 >> s) == ((bx1 - vintx(1)) >> s)) & ((by0 >> s) == ((by1 - vintx(1)) >> s));
+        candidateBits = movemask(back & walk & covered & oneBin) & keepBits;
+    }
+    if (candidateBits) {
+        alignas(64) int32_t boxLanes[4][kLanes];
+        alignas(64) float nearest[kLanes];
+        store(boxLanes[0], bx0);
+        store(boxLanes[1], by0);
+        store(boxLanes[2], bx1 - bx0);
+        store(boxLanes[3], by1 - by0);
+        // Read here, where the triangle's indices are at hand: in raster, long after,
+        // these rows were cache misses, the test's largest cost (2 threads, MetalRough).
+        const float* depth = job.candidateDepth;
+        store(nearest, min(gather(depth, v[0] * vintx(4)),
+                           min(gather(depth, v[1] * vintx(4)), gather(depth, v[2] * vintx(4)))));
+        for (uint32_t bits = candidateBits; bits != 0; bits &= bits - 1) {
+            const int l = __builtin_ctz(bits);
+            const uint32_t position = first + uint32_t(l);
+            job.candidates[r.candidates++] = {position, nearest[l], uint16_t(boxLanes[0][l]),
+                                              uint16_t(boxLanes[1][l]), uint8_t(boxLanes[2][l]),
+                                              uint8_t(boxLanes[3][l]), uint16_t(0)};
+            if (job.facing) job.facing[job.primIds ? job.primIds[position] : position] = uint8_t(Facing::Back);
+        }
+    }
+    for (uint32_t bits = keepBits & ~candidateBits; bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
         const bool toScalarPath = (scalarBits >> l) & 1u;
         job.survivor[r.survivors++] = (first + uint32_t(l)) | (toScalarPath ? kSurvivorScalar : 0u);
@@ -205,10 +234,10 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
                 uint8_t((backBits >> l) & 1u ? Facing::Back : Facing::Front);
         }
     }
-    if (job.clip && keepBits) {  // the records kernel's clip rows (kernels.h)
+    if (job.clip && (keepBits & ~candidateBits)) {  // the records kernel's clip rows (kernels.h)
         alignas(64) int32_t vertex[3][kLanes];
         for (int k = 0; k < 3; ++k) store(vertex[k], v[k]);
-        for (uint32_t bits = keepBits; bits != 0; bits &= bits - 1) {
+        for (uint32_t bits = keepBits & ~candidateBits; bits != 0; bits &= bits - 1) {
             const int l = __builtin_ctz(bits);
             for (int k = 0; k < 3; ++k) __builtin_prefetch(job.clip + 4 * size_t(uint32_t(vertex[k][l])));
         }

@@ -101,6 +101,31 @@ struct FragmentSpan {
     uint32_t count;
 };
 
+/// A small back face of a double-sided draw, its setup put off until raster has drawn its
+/// bin's other triangles and fragments (binner.h): most such faces of a closed mesh lie
+/// behind front faces already drawn, and a test of the keys stored under its box against
+/// its largest key (raster.h) drops those before they cost a record or fragments. Its box
+/// of pixel centres (the classifier's, at most kSmallBoxPixels) lies in one bin. 16 bytes.
+struct BackFaceCandidate {
+    uint32_t position;  // in the front end's order of its draw (triangle_order.h)
+    float nearest;      // the least clip w of its vertices (orthographic: the least clip z),
+                        // from which raster computes the records kernel's keyMax
+    uint16_t x0, y0;    // the box's first pixel (kMaxImageSize: 65536 a side)
+    uint8_t width, height;
+    uint16_t unused;
+};
+static_assert(sizeof(BackFaceCandidate) == 16);
+
+struct SetupRecordsJob;  // kernels.h
+
+/// A run of candidates in place: one chunk's for one bin, and the records job of their
+/// draw (all but its triangles and outputs), which raster runs on those that may show.
+struct CandidateSpan {
+    const BackFaceCandidate* data;
+    uint32_t count;
+    const SetupRecordsJob* source;
+};
+
 /// The most fragments a triangle becomes; one that covers more stays a record.
 inline constexpr int kMaxPixelFragments = 2;
 

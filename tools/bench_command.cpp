@@ -141,6 +141,8 @@ int benchCommand(int argc, char** argv) {
             {"bin_entries", stats.frontEnd.binEntries},
             {"deferred_entries", stats.frontEnd.deferredEntries},
             {"pixel_fragments", stats.frontEnd.pixelFragments},
+            {"back_face_candidates", stats.frontEnd.backFaceCandidates},
+            {"candidates_set_up", stats.frontEnd.candidatesSetUp},
             {"peak_rss_mb", peakRssMb()},
             {"isa", isaName(renderer.isa())},
             {"cpu", cpuModelName()},

@@ -89,6 +89,7 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--spatial-order") o.render.spatialOrder = parseOnOffAuto(a, value());
         else if (a == "--no-deferred-back-faces") o.render.deferBackFaces = false;
         else if (a == "--no-pixel-fragments") o.render.pixelFragments = false;
+        else if (a == "--no-back-face-candidates") o.render.backFaceCandidates = false;
         else if (a == "--shade-prefetch") o.render.shadePrefetch = parseOnOffAuto(a, value());
         else if (a == "--json") {
             o.json = true;

@@ -22,7 +22,7 @@ const char* kUsage =
     "  bench    SCENE... [--frames N] [--threads N] [--json OUT] [camera flags]\n"
     "           [--no-cluster-culling] [--no-inside-view] [--no-deferred-back-faces]\n"
     "           [--no-pixel-fragments] [--generic-shading] [--shade-prefetch on|off|auto]\n"
-    "           [--spatial-order on|off|auto]\n"
+    "           [--spatial-order on|off|auto] [--no-back-face-candidates]\n"
     "           [--versus \"FLAGS\"]  (frames in turn with FLAGS' options: the B/A ratio)\n"
     "           (render too: to measure what each saves)\n"
     "SCENE is a .gltf/.glb file or builtin:NAME (demo, cube, sphere:N, heightfield:N, fan:N, grid:N).\n"

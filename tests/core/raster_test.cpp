@@ -350,11 +350,15 @@ struct DeferralRun {
 };
 
 DeferralRun rasterizeWith(const scene::Scene& s, const CameraSetup& camera, bool defer, int threads = 0,
-                          bool fragments = true) {
+                          bool fragments = true, bool candidates = true, std::optional<Isa> isa = std::nullopt,
+                          int binSize = kDefaultBinSize) {
     RenderOptions o;
     o.deferBackFaces = defer;
     o.pixelFragments = fragments;
+    o.backFaceCandidates = candidates;
     o.threads = threads;
+    o.isa = isa;
+    o.binSize = binSize;
     DeferralRun r;
     Renderer(s, o).rasterize(camera, r.vb, &r.stats);
     return r;
@@ -400,6 +404,60 @@ TEST(RasterDeferral, RendererGivesTheSameVisibilityBufferWithAndWithout) {
             deferred += with.stats.frontEnd.deferredEntries;
         }
         EXPECT_GT(deferred, 0u) << s.sourcePath;
+    }
+}
+
+// The back-face candidates (raster.h): small double-sided back faces set up in raster only
+// where the keys under their box do not hide them. The visibility buffer is the same with
+// and without them on every ISA, thread count and bin size (8 and 128 take them, 136 is not
+// a power of two and goes without), from outside the closed meshes (the candidates hidden,
+// so most are never set up), from inside (every visible pixel a back face: they are set
+// up) and at mid distance, in perspective and orthographic; and they do occur.
+TEST(RasterDeferral, BackFaceCandidatesChangeNoBit) {
+    std::vector<scene::Scene> scenes;
+    scenes.push_back(scene::extreme::makeConvexSolidsScene(true));
+    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) +
+                                     "/scenes/MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb"));
+    for (const scene::Scene& s : scenes) {
+        // Every ISA on the small scene; the best one (and the scalar reference, at bin 128 by
+        // 1 thread) on MetalRough's million triangles.
+        const bool small = s.draws.size() < 10;
+        uint64_t outsideCandidates = 0, outsideSetUp = 0, insideSetUp = 0;
+        std::vector<std::pair<double, CameraSetup>> cameras = camerasAround(s, {0.05, 0.4, 1.3, 3.0});
+        CameraSetup ortho = cameras[2].second;
+        ortho.projection = scene::Projection::Orthographic;
+        ortho.ymag = glm::length(glm::dvec3(scene::sceneBounds(s).max - scene::sceneBounds(s).min)) * 0.3;
+        ortho.znear = 0.0;
+        cameras.emplace_back(-1.0, ortho);
+        for (const auto& [d, camera] : cameras) {
+            const DeferralRun without = rasterizeWith(s, camera, true, 0, true, false);
+            const std::string what = s.sourcePath + " at " + std::to_string(d) + " radii";
+            EXPECT_EQ(without.stats.frontEnd.backFaceCandidates, 0u) << what;
+            for (const Isa isa : supportedIsas())
+                for (const int bin : {8, 128, 136})
+                    for (const int threads : {1, 3}) {
+                        if (bin != 128 && threads != 3) continue;  // every ISA at each bin size once
+                        if (!small && isa != supportedIsas().back() && (bin != 128 || threads != 1)) continue;
+                        const DeferralRun with = rasterizeWith(s, camera, true, threads, true, true, isa, bin);
+                        const std::string how = what + " " + isaName(isa) + " bin " + std::to_string(bin) + ", " +
+                                                std::to_string(threads) + " threads";
+                        test::expectSameBuffers(with.vb, without.vb, how);
+                        if (bin == 136) {
+                            EXPECT_EQ(with.stats.frontEnd.backFaceCandidates, 0u) << how;
+                        }
+                        EXPECT_LE(with.stats.frontEnd.candidatesSetUp, with.stats.frontEnd.backFaceCandidates) << how;
+                        if (bin != 128 || threads != 3 || isa != supportedIsas().back()) continue;
+                        if (d == 0.05) {
+                            insideSetUp += with.stats.frontEnd.candidatesSetUp;
+                        } else if (d > 1.0) {
+                            outsideCandidates += with.stats.frontEnd.backFaceCandidates;
+                            outsideSetUp += with.stats.frontEnd.candidatesSetUp;
+                        }
+                    }
+        }
+        EXPECT_GT(outsideCandidates, 0u) << s.sourcePath;
+        EXPECT_LT(outsideSetUp * 4, outsideCandidates) << s.sourcePath;  // most hidden
+        EXPECT_GT(insideSetUp, 0u) << s.sourcePath;
     }
 }
 
