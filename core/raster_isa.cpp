@@ -275,42 +275,50 @@ TESSERA_FORCEINLINE void drawFragments(const RasterBinJob& job, const PixelFragm
 // the triangle can be drawn (a tie needs equal keys), and it is dropped unset-up: exact.
 uint32_t keepCandidates(const RasterBinJob& job, bool perspective, const BackFaceCandidate* c, uint32_t n,
                         int tilesX, uint32_t* kept) {
-    alignas(64) int32_t position[kLanes], boxX[kLanes], boxY[kLanes], boxW[kLanes], boxPixels[kLanes];
-    alignas(64) float nearest[kLanes];
-    for (int l = 0; l < kLanes; ++l) {
-        const BackFaceCandidate& e = c[uint32_t(l) < n ? uint32_t(l) : 0u];
-        position[l] = int32_t(e.position);
-        nearest[l] = e.nearest;
-        boxX[l] = int32_t(e.x0) - job.binRect.x0;  // from the bin's first pixel
-        boxY[l] = int32_t(e.y0) - job.binRect.y0;
-        boxW[l] = e.width;
-        boxPixels[l] = int32_t(e.width) * int32_t(e.height);
-    }
-    const vdoublex least = toDouble(vfloatx::load(nearest));
-    const vdoublex bound = perspective ? vdoublex(1.0) / least : least * vdoublex(-1.0);
+    // The candidates' four words as rows (lanes past n read the first again): filled lane by
+    // lane into arrays, the vector loads of those stalled on their store forwarding (perf).
+    static_assert(sizeof(BackFaceCandidate) == 4 * sizeof(float));
+    const vintx lane(step);
+    const vmaskx valid = lane < vintx(int32_t(n));
+    vfloatx row[4];
+    gatherRows4<4>(reinterpret_cast<const float*>(c), select(valid, lane, vintx(zero)), row[0], row[1], row[2], row[3]);
+    const vintx position = asInt(row[0]);
+    const vintx corner = asInt(row[2]), size = asInt(row[3]);  // x0 | y0 << 16, width | height << 8
+    const vintx x0 = (corner & vintx(0xFFFF)) - vintx(job.binRect.x0);  // from the bin's first pixel
+    const vintx y0 = srl(corner, 16) - vintx(job.binRect.y0);
+    const vintx width = size & vintx(0xFF);
+    const vintx pixels = width * (srl(size, 8) & vintx(0xFF));
+    const vdoublex least = toDouble(row[1]);
+    alignas(64) double bound[kLanes];
+    storeu(bound, perspective ? vdoublex(1.0) / least : least * vdoublex(-1.0));
     // The box's pixels row by row, a lane dropping out at its first pixel that may show.
-    const vintx x0 = vintx::load(boxX), y0 = vintx::load(boxY), width = vintx::load(boxW);
-    const vintx pixels = vintx::load(boxPixels);
-    vmaskx hidden = vintx(step) < vintx(int32_t(n));
+    uint32_t hidden = movemask(valid);
     vintx dx(zero), dy(zero);
     alignas(64) int32_t at[kLanes];
-    alignas(64) double stored[kLanes];
     for (int i = 0; i < int(kSmallBoxPixels); ++i) {
-        const vmaskx live = hidden & (vintx(i) < pixels);
-        if (none(live)) break;
+        const uint32_t live = hidden & movemask(vintx(i) < pixels);
+        if (live == 0) break;
         const vintx x = x0 + dx, y = y0 + dy;
         const vintx tile = (y >> 3) * vintx(tilesX) + (x >> 3);  // tileMajorIndex, kTileSize 8
-        store(at, select(live, (tile << 6) + ((y & vintx(7)) << 3) + (x & vintx(7)), vintx(zero)));
-        for (int l = 0; l < kLanes; ++l) stored[l] = job.scratchDepth[at[l]];
-        hidden = hidden & (~live | (vdoublex::loadu(stored) > bound));
+        store(at, (tile << 6) + ((y & vintx(7)) << 3) + (x & vintx(7)));
+        // Lane by lane (the lanes' loads in a vector would stall likewise): a live lane
+        // stays hidden where its pixel's key is above its bound.
+        uint32_t shows = 0;
+        for (uint32_t bits = live; bits != 0; bits &= bits - 1) {
+            const int l = __builtin_ctz(bits);
+            shows |= uint32_t(!(job.scratchDepth[at[l]] > bound[l])) << l;
+        }
+        hidden &= ~shows;
         dx = dx + vintx(1);
         const vmaskx wrap = dx == width;
         dx = select(wrap, vintx(zero), dx);
         dy = select(wrap, dy + vintx(1), dy);
     }
-    const uint32_t keep = movemask(~hidden) & ((n >= uint32_t(kLanes) ? 0u : 1u << n) - 1u);
+    alignas(64) int32_t positions[kLanes];
+    store(positions, position);
     uint32_t count = 0;
-    for (uint32_t bits = keep; bits != 0; bits &= bits - 1) kept[count++] = uint32_t(position[__builtin_ctz(bits)]);
+    for (uint32_t bits = movemask(valid) & ~hidden; bits != 0; bits &= bits - 1)
+        kept[count++] = uint32_t(positions[__builtin_ctz(bits)]);
     return count;
 }
 static_assert(kTileSize == 8, "keepCandidates computes tileMajorIndex with shifts");
