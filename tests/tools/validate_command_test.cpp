@@ -178,6 +178,32 @@ TEST_F(ValidateCommand, BenchReportsTheIsaItRanAndTheFrontEndCounters) {
     EXPECT_LT(back, 0.75 * triangles);
 }
 
+// A double-sided scene (MetalRough's spheres, seen whole from outside): bench reports the
+// back-face candidates and how few of them raster set up, and --no-back-face-candidates
+// leaves none.
+TEST_F(ValidateCommand, BenchCountsBackFaceCandidatesAndTheSwitchTurnsThemOff) {
+    const std::string scene =
+        std::string(TESSERA_SHARED_DIR) + "/scenes/MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb";
+    for (const bool off : {false, true}) {
+        const std::string json = tempPath("bench.json");
+        const Result r = runTessera("bench '" + scene + "' --width 320 --height 180 --frames 1 -q" +
+                                    (off ? " --no-back-face-candidates" : "") + " --json '" + json + "'");
+        ASSERT_EQ(r.exitCode, 0) << r.out;
+        std::ifstream in(json);
+        const nlohmann::json j = nlohmann::json::parse(in)[0];
+        std::filesystem::remove(json);
+        const uint64_t candidates = j["back_face_candidates"].get<uint64_t>();
+        const uint64_t setUp = j["candidates_set_up"].get<uint64_t>();
+        if (off) {
+            EXPECT_EQ(candidates, 0u);
+            EXPECT_EQ(setUp, 0u);
+        } else {
+            EXPECT_GT(candidates, 1000u);
+            EXPECT_LT(setUp * 10, candidates);
+        }
+    }
+}
+
 // `bench --versus FLAGS` times a second renderer with FLAGS' options in turn with the first:
 // its own medians and the B/A ratio under "versus", its options its own (here another ISA
 // and no pixel fragments, which the counters of A still show); anything but render options
