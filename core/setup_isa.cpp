@@ -204,21 +204,25 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
         candidateBits = movemask(back & walk & covered & oneBin) & keepBits;
     }
     if (candidateBits) {
-        alignas(64) int32_t boxLanes[4][kLanes];
-        alignas(64) float nearest[kLanes];
+        alignas(64) int32_t boxLanes[4][kLanes], vertex[3][kLanes];
         store(boxLanes[0], bx0);
         store(boxLanes[1], by0);
         store(boxLanes[2], bx1 - bx0);
         store(boxLanes[3], by1 - by0);
-        // Read here, where the triangle's indices are at hand: in raster, long after,
-        // these rows were cache misses, the test's largest cost (2 threads, MetalRough).
+        for (int k = 0; k < 3; ++k) store(vertex[k], v[k]);
+        // The least w (or z) read here, where the triangle's indices are at hand: in raster,
+        // long after, these rows were cache misses, the test's largest cost (MetalRough).
+        // By the candidates' own loads, not three gathers over every lane: the same time on
+        // the EPYC VM (6 alternating pairs), and gathers are slow on Intel cores under the
+        // GDS microcode (simd/avx512/vfloat16.h).
         const float* depth = job.candidateDepth;
-        store(nearest, min(gather(depth, v[0] * vintx(4)),
-                           min(gather(depth, v[1] * vintx(4)), gather(depth, v[2] * vintx(4)))));
         for (uint32_t bits = candidateBits; bits != 0; bits &= bits - 1) {
             const int l = __builtin_ctz(bits);
             const uint32_t position = first + uint32_t(l);
-            job.candidates[r.candidates++] = {position, nearest[l], uint16_t(boxLanes[0][l]),
+            const float d0 = depth[4 * size_t(uint32_t(vertex[0][l]))], d1 = depth[4 * size_t(uint32_t(vertex[1][l]))],
+                        d2 = depth[4 * size_t(uint32_t(vertex[2][l]))];
+            const float nearest = d0 < d1 ? (d0 < d2 ? d0 : d2) : (d1 < d2 ? d1 : d2);
+            job.candidates[r.candidates++] = {position, nearest, uint16_t(boxLanes[0][l]),
                                               uint16_t(boxLanes[1][l]), uint8_t(boxLanes[2][l]),
                                               uint8_t(boxLanes[3][l]), uint16_t(0)};
             if (job.facing) job.facing[job.primIds ? job.primIds[position] : position] = uint8_t(Facing::Back);
