@@ -46,7 +46,8 @@ struct RasterBinJob {
     double* scratchDepth;           // at least binTiles * 64 entries each, per thread
     uint32_t* scratchInst;
     uint32_t* scratchPrim;
-    double* scratchTileFloor = nullptr;  // binTiles entries; needed where deferredCount > 0
+    double* scratchTileFloor = nullptr;  // binTiles entries; needed where deferredCount or
+                                         // candidateSpans > 0
     // The bin's back-face candidates (BinGrid), after the fragments: each set up, by this
     // ISA's records kernel, only where the keys stored under its box do not all exceed its
     // largest key (raster.h). Scratch for that: room for the longest span's count of

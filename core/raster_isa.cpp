@@ -246,6 +246,21 @@ TESSERA_FORCEINLINE void rasterTriangle(const RasterBinJob& job, const SetupTria
     }
 }
 
+// The floor of every tile of the bin: its farthest stored key (the background's -inf until
+// all 64 pixels are drawn), the bound rasterTriangle<true> tests first.
+TESSERA_FORCEINLINE void computeTileFloors(const RasterBinJob& job, int tiles) {
+    for (int tile = 0; tile < tiles; ++tile) {
+        const double* depth = job.scratchDepth + tile * kTilePixels;
+        vdoublex m = vdoublex::loadu(depth);
+        for (int g = 1; g < kGroups; ++g) m = min(m, vdoublex::loadu(depth + g * kLanes));
+        alignas(64) double lanes[kLanes];
+        storeu(lanes, m);
+        double floor = lanes[0];
+        for (int l = 1; l < kLanes; ++l) floor = lanes[l] < floor ? lanes[l] : floor;
+        job.scratchTileFloor[tile] = floor;
+    }
+}
+
 // Fragments into the scratch. A fragment is a small triangle's one covered pixel: its key
 // already clamped, so the depth test and the tie rule are all that is left.
 TESSERA_FORCEINLINE void drawFragments(const RasterBinJob& job, const PixelFragment* data, uint32_t count, int tilesX) {
@@ -286,17 +301,26 @@ uint32_t keepCandidates(const RasterBinJob& job, bool perspective, const BackFac
     const vintx corner = asInt(row[2]), size = asInt(row[3]);  // x0 | y0 << 16, width | height << 8
     const vintx x0 = (corner & vintx(0xFFFF)) - vintx(job.binRect.x0);  // from the bin's first pixel
     const vintx y0 = srl(corner, 16) - vintx(job.binRect.y0);
-    const vintx width = size & vintx(0xFF);
-    const vintx pixels = width * (srl(size, 8) & vintx(0xFF));
+    const vintx width = size & vintx(0xFF), height = srl(size, 8) & vintx(0xFF);
+    const vintx pixels = width * height;
     const vdoublex least = toDouble(row[1]);
     alignas(64) double bound[kLanes];
     storeu(bound, perspective ? vdoublex(1.0) / least : least * vdoublex(-1.0));
-    // The box's pixels row by row, a lane dropping out at its first pixel that may show.
-    uint32_t hidden = movemask(valid);
-    vintx dx(zero), dy(zero);
+    // First the tile floors (the farthest key of each tile, computed before the candidates:
+    // keys only grow, so a floor stays a lower bound): a box in one tile whose floor is above
+    // the bound is hidden without its pixels, as most are behind a closed mesh's front.
+    uint32_t hidden = movemask(valid), walking = hidden;
     alignas(64) int32_t at[kLanes];
+    const vmaskx oneTile = ((x0 >> 3) == ((x0 + width - vintx(1)) >> 3)) & ((y0 >> 3) == ((y0 + height - vintx(1)) >> 3));
+    store(at, (y0 >> 3) * vintx(tilesX) + (x0 >> 3));
+    for (uint32_t bits = walking & movemask(oneTile); bits != 0; bits &= bits - 1) {
+        const int l = __builtin_ctz(bits);
+        walking &= ~(uint32_t(job.scratchTileFloor[at[l]] > bound[l]) << l);
+    }
+    // The others' pixels row by row, a lane dropping out at its first pixel that may show.
+    vintx dx(zero), dy(zero);
     for (int i = 0; i < int(kSmallBoxPixels); ++i) {
-        const uint32_t live = hidden & movemask(vintx(i) < pixels);
+        const uint32_t live = walking & movemask(vintx(i) < pixels);
         if (live == 0) break;
         const vintx x = x0 + dx, y = y0 + dy;
         const vintx tile = (y >> 3) * vintx(tilesX) + (x >> 3);  // tileMajorIndex, kTileSize 8
@@ -309,6 +333,7 @@ uint32_t keepCandidates(const RasterBinJob& job, bool perspective, const BackFac
             shows |= uint32_t(!(job.scratchDepth[at[l]] > bound[l])) << l;
         }
         hidden &= ~shows;
+        walking &= ~shows;
         dx = dx + vintx(1);
         const vmaskx wrap = dx == width;
         dx = select(wrap, vintx(zero), dx);
@@ -325,7 +350,8 @@ static_assert(kTileSize == 8, "keepCandidates computes tileMajorIndex with shift
 
 // The candidates of the bin (RasterBinJob): each span's that may show set up by the records
 // kernel of this ISA, then drawn as any fragments and records are.
-void drawCandidates(const RasterBinJob& job, int tilesX, const GroupOffsets& o) {
+void drawCandidates(const RasterBinJob& job, int tiles, int tilesX, const GroupOffsets& o) {
+    computeTileFloors(job, tiles);
     uint32_t setUp = 0;
     for (uint32_t s = 0; s < job.candidateSpans; ++s) {
         const CandidateSpan& span = job.candidates[s];
@@ -349,21 +375,6 @@ void drawCandidates(const RasterBinJob& job, int tilesX, const GroupOffsets& o) 
         setUp += kept;
     }
     if (job.candidatesSetUp) *job.candidatesSetUp = setUp;
-}
-
-// The floor of every tile of the bin: its farthest stored key (the background's -inf until
-// all 64 pixels are drawn), the bound rasterTriangle<true> tests first.
-TESSERA_FORCEINLINE void computeTileFloors(const RasterBinJob& job, int tiles) {
-    for (int tile = 0; tile < tiles; ++tile) {
-        const double* depth = job.scratchDepth + tile * kTilePixels;
-        vdoublex m = vdoublex::loadu(depth);
-        for (int g = 1; g < kGroups; ++g) m = min(m, vdoublex::loadu(depth + g * kLanes));
-        alignas(64) double lanes[kLanes];
-        storeu(lanes, m);
-        double floor = lanes[0];
-        for (int l = 1; l < kLanes; ++l) floor = lanes[l] < floor ? lanes[l] : floor;
-        job.scratchTileFloor[tile] = floor;
-    }
 }
 
 // dst[0, n) = src[0, n), 32-bit words: streamed by whole vectors where dst is vector-aligned,
@@ -405,7 +416,7 @@ void rasterBin(const RasterBinJob& job) {
     // The fragments, before the candidates and the deferred triangles, which the keys they
     // store may hide.
     for (uint32_t s = 0; s < job.fragmentSpans; ++s) drawFragments(job, job.fragments[s].data, job.fragments[s].count, tilesX);
-    if (job.candidateSpans > 0) drawCandidates(job, tilesX, o);
+    if (job.candidateSpans > 0) drawCandidates(job, tilesX * tilesY, tilesX, o);
     if (job.deferredCount > 0) {
         computeTileFloors(job, tilesX * tilesY);
         for (uint32_t n = 0; n < job.deferredCount; ++n) {
