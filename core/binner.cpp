@@ -4,6 +4,7 @@
 #include "core/binner.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "core/facing.h"
 #include "core/scheduler.h"
@@ -102,48 +103,45 @@ void binTriangles(const BinGrid& grid, const SetupTriangle* tris, uint32_t first
         binInto<false>(grid, tris, first, count, lists, nullptr);
 }
 
-void binFragments(const BinGrid& grid, const PixelFragment* fragments, uint32_t count, ThreadBinLists& lists) {
+namespace {
+
+// Appends each of items[0, count) to the list of `kind` of the bin of its pixel (xy(item)).
+// A shift where the bin size is a power of two (the default is): the two divisions per
+// fragment were most of this loop. Neighbouring triangles' fragments mostly share a bin
+// (MetalRough's in runs of 5.8): the bin's list is looked up and touched once a run.
+template <class T, class PixelOf>
+void binByPixel(const BinGrid& grid, const T* items, uint32_t count, ThreadBinLists& lists,
+                std::vector<std::vector<T>> ThreadBinLists::*kind, PixelOf xy) {
     fitGrid(grid, lists);
-    // A shift where the bin size is a power of two (the default is): the two divisions per
-    // fragment were most of this loop.
     const int shift = (grid.binSize & (grid.binSize - 1)) == 0 ? __builtin_ctz(unsigned(grid.binSize)) : -1;
-    // Neighbouring triangles' fragments mostly share a bin (MetalRough's in runs of 5.8): the
-    // bin's list is looked up and touched once a run.
     uint32_t lastBin = ~0u;
-    std::vector<PixelFragment>* list = nullptr;
+    std::vector<T>* list = nullptr;
     for (uint32_t i = 0; i < count; ++i) {
-        const PixelFragment& f = fragments[i];
-        const uint32_t bx = shift >= 0 ? uint32_t(f.x) >> shift : uint32_t(f.x / grid.binSize);
-        const uint32_t by = shift >= 0 ? uint32_t(f.y) >> shift : uint32_t(f.y / grid.binSize);
+        const auto [x, y] = xy(items[i]);
+        const uint32_t bx = shift >= 0 ? uint32_t(x) >> shift : uint32_t(x) / uint32_t(grid.binSize);
+        const uint32_t by = shift >= 0 ? uint32_t(y) >> shift : uint32_t(y) / uint32_t(grid.binSize);
         const uint32_t bin = by * uint32_t(grid.binsX) + bx;
         if (bin != lastBin) {
             touch(lists, bin);
-            list = &lists.fragments[bin];
+            list = &(lists.*kind)[bin];
             lastBin = bin;
         }
-        list->push_back(f);
+        list->push_back(items[i]);
     }
+}
+
+}  // namespace
+
+void binFragments(const BinGrid& grid, const PixelFragment* fragments, uint32_t count, ThreadBinLists& lists) {
+    binByPixel(grid, fragments, count, lists, &ThreadBinLists::fragments,
+               [](const PixelFragment& f) { return std::pair<int32_t, int32_t>(f.x, f.y); });
 }
 
 void binCandidates(const BinGrid& grid, const BackFaceCandidate* candidates, uint32_t count,
                    const SetupRecordsJob* source, ThreadBinLists& lists) {
-    fitGrid(grid, lists);
     lists.candidateSource = source;
-    const int shift = (grid.binSize & (grid.binSize - 1)) == 0 ? __builtin_ctz(unsigned(grid.binSize)) : -1;
-    uint32_t lastBin = ~0u;
-    std::vector<BackFaceCandidate>* list = nullptr;
-    for (uint32_t i = 0; i < count; ++i) {
-        const BackFaceCandidate& c = candidates[i];
-        const uint32_t bx = shift >= 0 ? uint32_t(c.x0) >> shift : uint32_t(c.x0 / grid.binSize);
-        const uint32_t by = shift >= 0 ? uint32_t(c.y0) >> shift : uint32_t(c.y0 / grid.binSize);
-        const uint32_t bin = by * uint32_t(grid.binsX) + bx;
-        if (bin != lastBin) {
-            touch(lists, bin);
-            list = &lists.candidates[bin];
-            lastBin = bin;
-        }
-        list->push_back(c);
-    }
+    binByPixel(grid, candidates, count, lists, &ThreadBinLists::candidates,
+               [](const BackFaceCandidate& c) { return std::pair<int32_t, int32_t>(c.x0, c.y0); });
 }
 
 void mergeBinLists(BinGrid& grid, const std::vector<ThreadBinLists>& chunks) {
