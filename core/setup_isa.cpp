@@ -101,6 +101,10 @@ TESSERA_FORCEINLINE vmaskx farEdgeMayCrossView(vintx a, vintx b) {
 
 // The kLanes triangles first + lane (lanes at or past `count` read triangle `first` again
 // and are not reported). The rules and their order are the scalar front end's.
+// kCandidates: job.candidates is set. A copy each, so that the single-sided draws' groups pay
+// nothing for the candidates (callgrind, the dragon: 2% more of this kernel's instructions
+// with the tests in every group).
+template <bool kCandidates>
 void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) {
     const vmaskx valid = vintx(step) < vintx(int32_t(count));
     // The indices are contiguous: plain loads and shuffles, not three gathers (gathers are
@@ -198,7 +202,7 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     // Back faces that may become fragments, their box in one bin: candidates (kernels.h),
     // for raster to set up only where nothing drawn before hides them.
     uint32_t candidateBits = 0;
-    if (job.candidates) {
+    if constexpr (kCandidates) {
         const int s = job.binShift;
         const vmaskx oneBin = ((bx0 >> s) == ((bx1 - vintx(1)) >> s)) & ((by0 >> s) == ((by1 - vintx(1)) >> s));
         candidateBits = movemask(back & walk & covered & oneBin) & keepBits;
@@ -253,8 +257,13 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
 
 void classifySetup(const SetupClassifyJob& job) {
     *job.result = SetupClassifyResult{};
-    for (uint32_t done = 0; done < job.count; done += uint32_t(kLanes))
-        classifyGroup(job, job.first + done, job.count - done);
+    if (job.candidates) {
+        for (uint32_t done = 0; done < job.count; done += uint32_t(kLanes))
+            classifyGroup<true>(job, job.first + done, job.count - done);
+    } else {
+        for (uint32_t done = 0; done < job.count; done += uint32_t(kLanes))
+            classifyGroup<false>(job, job.first + done, job.count - done);
+    }
 }
 
 namespace {
