@@ -26,6 +26,7 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -1102,11 +1103,9 @@ private:
         return ref;
     }
 
-    // One scene::Image per (glTF image, colour space) in use: colour textures are decoded
+    // One scene::Image per (encoded bytes, colour space) in use: colour textures are decoded
     // from sRGB per texel, data textures kept linear.
     int32_t imageFor(int index, bool srgb) {
-        const auto key = std::pair(index, srgb);
-        if (const auto it = imageCache_.find(key); it != imageCache_.end()) return it->second;
         const tg::Image& image = model_.images[size_t(index)];
         const std::string what = "image " + std::to_string(index) +
                                  (image.uri.empty() ? "" : " (\"" + image.uri + "\")");
@@ -1119,6 +1118,11 @@ private:
         }
         if (size == 0) fail(what + " could not be read (missing or empty file)");
         if (size > size_t(INT_MAX)) fail(what + " is too large to decode");
+        // Keyed by the bytes, not the glTF image: images over the same byte range (one
+        // bufferView named by many) decode once, so a file cannot multiply one image's
+        // memory by naming it again.
+        const auto key = std::tuple(bytes, size, srgb);
+        if (const auto it = imageCache_.find(key); it != imageCache_.end()) return it->second;
         int width = 0, height = 0, channels = 0;
         if (!stbi_info_from_memory(bytes, int(size), &width, &height, &channels))
             fail(what + " cannot be decoded: " + stbReason());
@@ -1130,11 +1134,16 @@ private:
         if (totalTexels_ > kMaxTotalTexels)
             fail("the scene's images need more than " + std::to_string(kMaxTotalTexels) +
                  " texels");
+        try {
+            gltf::checkEncodedImage(bytes, size);
+        } catch (const gltf::FormatError& e) {
+            fail(what + " cannot be decoded: " + e.what);
+        }
 
+        // The float texels are allocated only once stb has decoded the data.
         Image out;
         out.width = width;
         out.height = height;
-        out.texels.resize(size_t(texels));
         int w = 0, h = 0, c = 0;
         // stb expands grey, grey+alpha and RGB to RGBA (alpha 1) with 4 requested channels.
         if (stbi_is_16_bit_from_memory(bytes, int(size))) {
@@ -1142,6 +1151,7 @@ private:
                 stbi_load_16_from_memory(bytes, int(size), &w, &h, &c, 4), &stbi_image_free);
             if (!data || w != width || h != height)
                 fail(what + " cannot be decoded: " + stbReason());
+            out.texels.resize(size_t(texels));
             for (size_t t = 0; t < texels; ++t)
                 for (int k = 0; k < 4; ++k) {
                     const double v = data.get()[t * 4 + size_t(k)] / 65535.0;
@@ -1157,6 +1167,7 @@ private:
                 table[0][v] = float(v / 255.0);
                 table[1][v] = float(srgbToLinear(v / 255.0));
             }
+            out.texels.resize(size_t(texels));
             for (size_t t = 0; t < texels; ++t)
                 for (int k = 0; k < 4; ++k)
                     out.texels[t][k] = table[srgb && k < 3 ? 1 : 0][data.get()[t * 4 + size_t(k)]];
@@ -1314,7 +1325,8 @@ private:
     std::vector<int> parents_;                          // parent node of each node, -1 for roots
     std::vector<std::vector<int32_t>> primitiveCache_;  // [mesh][primitive] -> Scene::primitives
     std::map<int, int32_t> materialCache_;              // glTF material -> Scene::materials
-    std::map<std::pair<int, bool>, int32_t> imageCache_;  // (glTF image, sRGB) -> Scene::images
+    // (encoded bytes, their size, sRGB) -> Scene::images
+    std::map<std::tuple<const unsigned char*, size_t, bool>, int32_t> imageCache_;
     uint64_t geometryBytes_ = 0, totalTexels_ = 0;
     uint32_t skippedPointsLines_ = 0, skippedNoPosition_ = 0;
 };

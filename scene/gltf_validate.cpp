@@ -45,6 +45,109 @@ std::string hex32(uint32_t v) {
     return text;
 }
 
+uint32_t readU32be(const unsigned char* p) {
+    return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | uint32_t(p[3]);
+}
+
+uint32_t readU16be(const unsigned char* p) { return uint32_t(p[0]) << 8 | uint32_t(p[1]); }
+
+// A PNG chunk type for a message: its four letters when they are letters, else hex.
+std::string pngChunkName(const unsigned char* type) {
+    for (int i = 0; i < 4; ++i)
+        if (!std::isalpha(type[i])) return hex32(readU32be(type));
+    return std::string(reinterpret_cast<const char*>(type), 4);
+}
+
+// Bits a PNG pixel takes before filtering; 0 for a colour type stb will refuse anyway.
+int pngBitsPerPixel(unsigned depth, unsigned colourType) {
+    switch (colourType) {
+        case 0: return int(depth);      // grey
+        case 2: return 3 * int(depth);  // RGB
+        case 3: return int(depth);      // palette index
+        case 4: return 2 * int(depth);  // grey + alpha
+        case 6: return 4 * int(depth);  // RGBA
+        default: return 0;
+    }
+}
+
+void checkPng(const unsigned char* bytes, size_t size) {
+    uint64_t width = 0, height = 0, idatBytes = 0;
+    int bitsPerPixel = 0;
+    for (size_t at = 8;;) {
+        if (size - at < 12)
+            fail("PNG ends at byte " + std::to_string(at) + " before its IEND chunk");
+        const uint32_t length = readU32be(bytes + at);
+        const std::string type = pngChunkName(bytes + at + 4);
+        const size_t follow = size - at - 12;  // bytes left after this chunk's frame
+        if (length > follow)
+            fail("PNG chunk " + type + " at byte " + std::to_string(at) + " claims " +
+                 std::to_string(length) + " bytes, but only " + std::to_string(follow) + " follow");
+        const unsigned char* data = bytes + at + 8;
+        if (at == 8) {
+            if (type != "IHDR" || length != 13) fail("PNG does not begin with a 13-byte IHDR chunk");
+            width = readU32be(data);
+            height = readU32be(data + 4);
+            bitsPerPixel = pngBitsPerPixel(data[8], data[9]);
+        }
+        if (type == "IDAT") idatBytes += length;
+        if (type == "IEND") break;
+        at += 12 + size_t(length);
+    }
+    // A lower bound on the inflated size (filter bytes left out), in double: w * h * 64
+    // bits can pass 2^64.
+    const double pixelBytes = double(width) * double(height) * bitsPerPixel / 8.0;
+    if (pixelBytes > kMaxDeflateRatio * double(idatBytes))
+        fail("PNG of " + std::to_string(width) + " x " + std::to_string(height) + " needs " +
+             std::to_string(uint64_t(pixelBytes)) + " bytes of pixels, more than its " +
+             std::to_string(idatBytes) + " bytes of IDAT can inflate to (deflate expands at most " +
+             std::to_string(int(kMaxDeflateRatio)) + ":1)");
+}
+
+// Walks the JPEG's marker segments to its frame header (SOFn) and first scan header
+// (SOS); what it does not find is left to stb, which refuses such files.
+void checkJpeg(const unsigned char* bytes, size_t size) {
+    uint64_t width = 0, height = 0;
+    for (size_t at = 2; at + 2 <= size;) {
+        if (bytes[at] != 0xFF) return;
+        const unsigned marker = bytes[at + 1];
+        if (marker == 0xFF) {  // fill byte
+            ++at;
+            continue;
+        }
+        if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {  // no length field
+            at += 2;
+            continue;
+        }
+        if (size - at < 4) return;
+        const size_t length = readU16be(bytes + at + 2);  // counts itself, not the marker
+        if (length < 2 || length > size - at - 2)
+        {
+            char name[8];
+            std::snprintf(name, sizeof name, "0xFF%02X", marker);
+            fail("JPEG segment " + std::string(name) + " at byte " + std::to_string(at) +
+                 " claims " + std::to_string(length) + " bytes, but only " +
+                 std::to_string(size - at - 2) + " follow");
+        }
+        const bool frame = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 &&
+                           marker != 0xC8 && marker != 0xCC;
+        if (frame && length >= 8) {
+            height = readU16be(bytes + at + 5);
+            width = readU16be(bytes + at + 7);
+        }
+        if (marker == 0xDA) {  // start of scan: entropy-coded data to the end
+            const size_t scanBytes = size - at - 2 - length;
+            const double texels = double(width) * double(height);
+            if (texels > kMaxJpegTexelsPerByte * double(scanBytes))
+                fail("JPEG of " + std::to_string(width) + " x " + std::to_string(height) +
+                     " texels has only " + std::to_string(scanBytes) +
+                     " bytes of scan data, which can code at most " +
+                     std::to_string(int(kMaxJpegTexelsPerByte)) + " texels a byte");
+            return;
+        }
+        at += 2 + length;
+    }
+}
+
 // A JSON value as a short quotation for an error message.
 std::string quote(const json& value) {
     std::string text = value.dump();
@@ -422,6 +525,12 @@ private:
 };
 
 }  // namespace
+
+void checkEncodedImage(const unsigned char* bytes, size_t size) {
+    static constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+    if (size >= 8 && std::memcmp(bytes, kPngSignature, 8) == 0) checkPng(bytes, size);
+    if (size >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) checkJpeg(bytes, size);
+}
 
 bool isSupportedExtension(const std::string& name) {
     for (std::string_view s : kSupportedExtensions)

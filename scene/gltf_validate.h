@@ -3,7 +3,8 @@
 // gltf_validate.h — checks on the raw bytes of a glTF file that must pass BEFORE tinygltf
 // 2.7 sees them, because tinygltf reads out of bounds, throws, truncates integers or drops
 // objects silently on such input: the GLB container, the JSON's nesting, syntax, index
-// and size fields, and the byte ranges tinygltf dereferences without checking.
+// and size fields, and the byte ranges tinygltf dereferences without checking; and on an
+// image's encoded bytes before stb_image allocates what their headers claim.
 // Internal to tessera_gltf: called by gltf_loader.cpp only, on the loading thread.
 #pragma once
 
@@ -53,6 +54,26 @@ struct JsonContext {
 /// attributes object, buffers shorter than their byteLength, and image bufferViews
 /// outside their buffer. Throws FormatError.
 void checkJson(const char* text, size_t size, const JsonContext& context);
+
+/// Bounds on what an encoded image's bytes can hold, before stb_image decodes them. stb
+/// allocates from its headers first: a PNG chunk's declared length before reading it (a
+/// few hundred bytes can ask for 2 GiB), the decompressed size of a PNG or the frame of a
+/// JPEG before any entropy-coded data, and it pads a truncated JPEG with zeros. So memory
+/// is bounded by the file, not by its headers: every PNG chunk must lie inside the bytes
+/// and IEND must come; a PNG's pixel bytes may be at most kMaxDeflateRatio times its IDAT
+/// bytes; a JPEG's texels at most kMaxJpegTexelsPerByte times the bytes after its first
+/// scan header. A real image is never near either bound. Other formats, and JPEG
+/// structure this walk does not need, are left to stb. Throws FormatError.
+void checkEncodedImage(const unsigned char* bytes, size_t size);
+
+/// Deflate's largest expansion: a 258-byte match in 2 bits (1-bit codes for length 258
+/// and a distance), so 1032 output bytes per input byte.
+inline constexpr double kMaxDeflateRatio = 1032.0;
+
+/// A JPEG scan codes every 8x8 block of the component with the finest sampling in at
+/// least one bit (a progressive DC scan; a baseline scan needs two), so one byte holds at
+/// most 8 blocks of 64 texels.
+inline constexpr double kMaxJpegTexelsPerByte = 512.0;
 
 /// The extensions this loader implements; any other name in extensionsRequired is refused.
 bool isSupportedExtension(const std::string& name);

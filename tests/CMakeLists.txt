@@ -31,7 +31,10 @@ tessera_test_folder(simd tessera_simd)
 file(GLOB simd_isa_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/simd/*_test_isa.cpp)
 tessera_add_isa_variants(tessera_simd_tests PREFIX tessera_simd_tests
                          SOURCES ${simd_isa_tests} LIBRARIES GTest::gtest)
-tessera_test_folder(scene tessera_gltf tessera_image OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
+find_package(ZLIB REQUIRED)  # tests/scene: PNGs deflated at zlib's best
+tessera_test_folder(scene tessera_gltf tessera_image OpenEXR::OpenEXR nlohmann_json::nlohmann_json
+                    ZLIB::ZLIB)
+target_include_directories(tessera_scene_tests PRIVATE ${STB_INCLUDE_DIR})
 tessera_test_folder(core tessera_core tessera_gltf nlohmann_json::nlohmann_json)
 tessera_test_folder(tools tessera_tools nlohmann_json::nlohmann_json)
 tessera_test_folder(golden tessera_tools nlohmann_json::nlohmann_json)

@@ -50,8 +50,8 @@ TEST(FuzzRegressions, EveryFileLoadsOrIsRefusedWithALoadError) {
         }
         std::printf("[fuzz-regression] %-40s %s\n", name.c_str(), error.empty() ? "loaded" : error.c_str() + path.size());
     }
-    EXPECT_GE(files, 16) << kRegressions;
-    EXPECT_GE(refused, 14);
+    EXPECT_GE(files, 19) << kRegressions;
+    EXPECT_GE(refused, 17);
 }
 
 TEST(Limits, ImageSizesOfZeroAndHundredThousandPixelsAreRefusedWithAMessage) {

@@ -28,6 +28,16 @@
 
 #include "scene/scene_summary.h"
 
+// Static: tessera_image compiles its own copy. The JPEG encoder makes test images.
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STB_IMAGE_WRITE_STATIC
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#include <stb_image_write.h>
+#pragma GCC diagnostic pop
+#include <zlib.h>
+
 namespace tessera::scene {
 namespace {
 
@@ -75,6 +85,27 @@ uint32_t crc32(const uint8_t* data, size_t size) {
     return ~crc;
 }
 
+// A PNG file around one zlib stream: IHDR, one IDAT, IEND.
+std::vector<uint8_t> pngAround(int width, int height, int colorType, int bitDepth,
+                               const std::vector<uint8_t>& zlib) {
+    std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+    auto chunk = [&](const char* type, const std::vector<uint8_t>& data) {
+        putU32be(png, uint32_t(data.size()));
+        std::vector<uint8_t> body(type, type + 4);
+        body.insert(body.end(), data.begin(), data.end());
+        png.insert(png.end(), body.begin(), body.end());
+        putU32be(png, crc32(body.data(), body.size()));
+    };
+    std::vector<uint8_t> header;
+    putU32be(header, uint32_t(width));
+    putU32be(header, uint32_t(height));
+    header.insert(header.end(), {uint8_t(bitDepth), uint8_t(colorType), 0, 0, 0});
+    chunk("IHDR", header);
+    chunk("IDAT", zlib);
+    chunk("IEND", {});
+    return png;
+}
+
 // An uncompressed PNG (zlib "stored" blocks), so tests can make 8- and 16-bit images of
 // 1-4 channels without an encoder. `samples` are row-major, one value per channel.
 std::vector<uint8_t> makePng(int width, int height, int colorType, int bitDepth,
@@ -106,23 +137,7 @@ std::vector<uint8_t> makePng(int width, int height, int colorType, int bitDepth,
         b = (b + a) % 65521;
     }
     putU32be(zlib, b << 16 | a);
-
-    std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-    auto chunk = [&](const char* type, const std::vector<uint8_t>& data) {
-        putU32be(png, uint32_t(data.size()));
-        std::vector<uint8_t> body(type, type + 4);
-        body.insert(body.end(), data.begin(), data.end());
-        png.insert(png.end(), body.begin(), body.end());
-        putU32be(png, crc32(body.data(), body.size()));
-    };
-    std::vector<uint8_t> header;
-    putU32be(header, uint32_t(width));
-    putU32be(header, uint32_t(height));
-    header.insert(header.end(), {uint8_t(bitDepth), uint8_t(colorType), 0, 0, 0});
-    chunk("IHDR", header);
-    chunk("IDAT", zlib);
-    chunk("IEND", {});
-    return png;
+    return pngAround(width, height, colorType, bitDepth, zlib);
 }
 
 /// Builds a glTF document and its one binary buffer; written as .gltf (data: URI) or .glb.
@@ -913,6 +928,94 @@ TEST_F(GltfLoaderTest, HugeImagesAreRefusedBeforeDecoding) {
         texturedTriangle({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}).gltf();
     doc["images"][0] = {{"uri", "data:image/png;base64," + base64(png)}};
     expectLoadError(doc, "is 20000 x 20000, more than the 268435456 texels allowed");
+}
+
+// stb_image allocates what an image's headers claim before it reads the data; the loader
+// bounds that by the bytes themselves (scene/gltf_validate.h, checkEncodedImage). Each
+// case below allocated 2-4 GiB before the check (the first is a CI fuzzing finding).
+TEST_F(GltfLoaderTest, ImageMemoryIsBoundedByItsBytesNotItsHeaders) {
+    json doc =
+        texturedTriangle({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}).gltf();
+    auto refuse = [&](const std::vector<uint8_t>& bytes, const char* mime, const std::string& why) {
+        doc["images"][0] = {{"uri", std::string("data:") + mime + ";base64," + base64(bytes)}};
+        expectLoadError(doc, why);
+    };
+    const std::vector<uint8_t> png = makePng(1, 1, 6, 8, {1, 2, 3, 4});
+    constexpr size_t kIdat = 33;  // signature 8 + IHDR 25
+    ASSERT_EQ(std::string(png.begin() + kIdat + 4, png.begin() + kIdat + 8), "IDAT");
+
+    std::vector<uint8_t> lying = png;  // an IDAT length of 2^31 - 2^16
+    lying[kIdat] = 0x7F, lying[kIdat + 1] = 0xFF, lying[kIdat + 2] = 0, lying[kIdat + 3] = 0;
+    refuse(lying, "image/png",
+           "PNG chunk IDAT at byte 33 claims 2147418112 bytes, but only " +
+               std::to_string(png.size() - kIdat - 12) + " follow");
+    refuse(std::vector<uint8_t>(png.begin(), png.end() - 12), "image/png", "before its IEND chunk");
+
+    std::vector<uint8_t> wide = png;  // IHDR: 4000 x 4000 RGBA over 1 texel of data
+    for (size_t at : {size_t(16), size_t(20)}) wide[at + 2] = 4000 >> 8, wide[at + 3] = 4000 & 255;
+    refuse(wide, "image/png", "PNG of 4000 x 4000 needs 64000000 bytes of pixels, more than its");
+
+    // zlib at its best on zeros comes within a few percent of deflate's 1032:1, and loads.
+    const int side = 2048;
+    std::vector<uint8_t> zeros(size_t(side) * (side + 1), 0);  // a filter byte per row
+    uLongf packedSize = compressBound(uLong(zeros.size()));
+    std::vector<uint8_t> packed(packedSize);
+    ASSERT_EQ(compress2(packed.data(), &packedSize, zeros.data(), uLong(zeros.size()), 9), Z_OK);
+    packed.resize(packedSize);
+    EXPECT_GT(double(side) * side / double(packed.size()), 1000.0) << packed.size();
+    doc["images"][0] = {{"uri", "data:image/png;base64," +
+                                    base64(pngAround(side, side, 0, 8, packed))}};
+    {
+        const Scene s = loadGltf(write("zeros.gltf", doc));
+        ASSERT_EQ(s.images.size(), 1u);
+        EXPECT_EQ(s.images[0].width, side);
+        EXPECT_EQ(s.images[0].texels.back(), glm::vec4(0, 0, 0, 1));
+    }
+
+    // A uniform JPEG from stb's encoder at quality 1 (about 64 texels a byte) loads; the
+    // same file with its frame header claiming 16000 x 16000 is refused.
+    std::vector<uint8_t> jpeg;
+    const int jpegSide = 512;  // about 4 KB: a 64 KB segment length cannot fit
+    const std::vector<uint8_t> grey(size_t(jpegSide) * jpegSide * 3, 128);
+    ASSERT_NE(stbi_write_jpg_to_func(
+                  [](void* out, void* data, int size) {
+                      auto* bytes = static_cast<uint8_t*>(data);
+                      static_cast<std::vector<uint8_t>*>(out)->insert(
+                          static_cast<std::vector<uint8_t>*>(out)->end(), bytes, bytes + size);
+                  },
+                  &jpeg, jpegSide, jpegSide, 3, grey.data(), 1),
+              0);
+    doc["images"][0] = {{"uri", "data:image/jpeg;base64," + base64(jpeg)}};
+    EXPECT_EQ(loadGltf(write("grey.gltf", doc)).images.at(0).height, jpegSide);
+    EXPECT_GT(double(jpegSide) * jpegSide / double(jpeg.size()), 32.0) << jpeg.size();
+    size_t sof = 2;  // walk the marker segments to the baseline frame header
+    while (sof + 4 < jpeg.size() && jpeg[sof + 1] != 0xC0)
+        sof += 2 + (size_t(jpeg[sof + 2]) << 8 | jpeg[sof + 3]);
+    ASSERT_LT(sof + 9, jpeg.size());
+    std::vector<uint8_t> tall = jpeg;
+    for (size_t at : {sof + 5, sof + 7}) tall[at] = 16000 >> 8, tall[at + 1] = 16000 & 255;
+    refuse(tall, "image/jpeg", "JPEG of 16000 x 16000 texels has only");
+    // The segment after the frame header (stb reads headers only to there before it
+    // allocates) claims bytes past the end.
+    std::vector<uint8_t> cut = jpeg;
+    const size_t next = sof + 2 + (size_t(jpeg[sof + 2]) << 8 | jpeg[sof + 3]);
+    ASSERT_LT(next + 4, jpeg.size());
+    cut[next + 2] = 0xFF, cut[next + 3] = 0xF0;
+    refuse(cut, "image/jpeg", "at byte " + std::to_string(next) + " claims 65520 bytes, but only");
+}
+
+// Two glTF images over one bufferView are one decode and one Scene image, so that naming an
+// image many times cannot multiply its memory.
+TEST_F(GltfLoaderTest, ImagesOverOneByteRangeDecodeOnce) {
+    GltfBuilder b = texturedTriangle({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}},
+                                      {"emissiveTexture", {{"index", 1}}}});
+    json doc = b.gltf();
+    doc["images"][1] = doc["images"][0];
+    doc["textures"][1]["source"] = 1;
+    const Scene s = loadGltf(write("shared.gltf", doc));
+    EXPECT_EQ(s.images.size(), 1u);
+    EXPECT_EQ(s.materials.at(0).baseColorTexture.image, 0);
+    EXPECT_EQ(s.materials[0].emissiveTexture.image, 0);
 }
 
 // --- Lights and cameras -----------------------------------------------------------------
