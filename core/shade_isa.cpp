@@ -172,6 +172,9 @@ struct TriangleLanes {
     // groups shows one triangle (the per-pixel work below then starts from them).
     vec3x face;                // face normal towards the front side, -forward if degenerate
     vmaskx normalsUsable;      // kNormals: the draw has normals, all three nonzero
+    vmaskx flatNormals;        // kNormals: usable, and the three bitwise equal (a flat face)
+    vec3x flatUnit;            // where any lane is flat: that normal / |normal|,
+    vfloatx flatLen, flatInvN; // its length (~1) and 1 / length (1 where not > 0)
     vec3x faceUnit;            // !kNormals: the shading normal, face / |face|,
     vfloatx faceLen, faceInvN; // its length (~1) and 1 / length (1 where not > 0)
     vec3x rDiffuse, rSpecular, ambientEmitted;  // !kColors: the material's terms
@@ -189,6 +192,22 @@ TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes&
     if constexpr (kNormals) {
         const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
         t.normalsUsable = hasNormals & usable(t.normal[0]) & usable(t.normal[1]) & usable(t.normal[2]);
+        // A flat face (a box's, a CAD part's: one normal on all three vertices) has one
+        // shading normal, normalised here once instead of interpolated and normalised per
+        // pixel (two square roots and a divide a pixel: Box's shading, callgrind below).
+        const auto same = [](const vec3x& a, const vec3x& b) {
+            return (a.x == b.x) & (a.y == b.y) & (a.z == b.z);
+        };
+        t.flatNormals = t.normalsUsable & same(t.normal[0], t.normal[1]) & same(t.normal[0], t.normal[2]);
+        if (any(t.flatNormals)) {
+            const vec3x& n = t.normal[0];
+            t.flatUnit = n * (vfloatx(1.0f) / sqrt(dot(n, n)));
+            t.flatLen = sqrt(dot(t.flatUnit, t.flatUnit));
+            t.flatInvN = vfloatx(1.0f) / select(t.flatLen > vfloatx(0.0f), t.flatLen, vfloatx(1.0f));
+        } else {  // unread (no lane is flat); set so that nothing is read uninitialised
+            t.flatUnit = {vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)};
+            t.flatLen = t.flatInvN = vfloatx(0.0f);
+        }
     } else {  // shadeLanes' normalisation of the face normal, once
         t.faceUnit = t.face * (vfloatx(1.0f) / sqrt(dot(t.face, t.face)));
         t.faceLen = sqrt(dot(t.faceUnit, t.faceUnit));
@@ -386,12 +405,26 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
     vmaskx nOk;
     vfloatx invN;
     if constexpr (kNormals) {
-        const vec3x nInterp = t.normal[0] * b0 + t.normal[1] * b1 + t.normal[2] * b2;
-        nrm = select3(t.normalsUsable & usable(nInterp), nInterp, t.face);
-        nrm = nrm * (vfloatx(1.0f) / sqrt(dot(nrm, nrm)));
-        const vfloatx nLen = sqrt(dot(nrm, nrm));  // a flip below keeps it
-        nOk = covered & (nLen > vfloatx(0.0f));
-        invN = vfloatx(1.0f) / select(nOk, nLen, vfloatx(1.0f));
+        // Flat lanes take their triangle's normal (deriveTriangleTerms), lane by lane, so a
+        // pixel's colour does not depend on whether its neighbours show the same triangle.
+        const vmaskx flat = t.flatNormals & covered;
+        if (any(flat) && all(flat | ~covered)) {
+            nrm = t.flatUnit;
+            nOk = covered & (t.flatLen > vfloatx(0.0f));
+            invN = t.flatInvN;
+        } else {
+            const vec3x nInterp = t.normal[0] * b0 + t.normal[1] * b1 + t.normal[2] * b2;
+            nrm = select3(t.normalsUsable & usable(nInterp), nInterp, t.face);
+            nrm = nrm * (vfloatx(1.0f) / sqrt(dot(nrm, nrm)));
+            const vfloatx nLen = sqrt(dot(nrm, nrm));  // a flip below keeps it
+            nOk = covered & (nLen > vfloatx(0.0f));
+            invN = vfloatx(1.0f) / select(nOk, nLen, vfloatx(1.0f));
+            if (any(flat)) {
+                nrm = select3(flat, t.flatUnit, nrm);
+                nOk = (flat & (t.flatLen > vfloatx(0.0f))) | (~flat & nOk);
+                invN = select(flat, t.flatInvN, invN);
+            }
+        }
     } else {
         // The face normal's terms, the same per triangle (deriveTriangleTerms); lanes off
         // `covered` may differ from the per-pixel form, but nothing of theirs is kept.
