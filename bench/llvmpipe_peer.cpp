@@ -658,8 +658,10 @@ void uploadScene(Context& ctx, const scene::Scene& scene) {
         gl.BindTexture(GL_TEXTURE_2D, t);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
         gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        std::vector<glm::vec4> texels(image.texelCount());  // Image::texel's floats, uploaded as such
+        for (size_t i = 0; i < texels.size(); ++i) texels[i] = image.texel(i);
         gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, image.width, image.height, 0, GL_RGBA, GL_FLOAT,
-                      image.texels.data());
+                      texels.data());
         ctx.textures[size_t(ref.image)] = t;
     };
     auto useSampler = [&](const scene::TextureRef& ref) {

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "scene/gltf_validate.h"
+#include "scene/material.h"
 
 // Third-party headers compiled here only: their own warnings are not ours to fix.
 #pragma GCC diagnostic push
@@ -67,8 +68,8 @@ static_assert(std::endian::native == std::endian::little,
 // Sanity caps: they bound memory on hostile input and are far above any real scene.
 constexpr uint64_t kMaxViewlessCount = uint64_t(1) << 24;  // elements of a data-less accessor
 constexpr uint64_t kMaxGeometryBytes = uint64_t(1) << 32;  // decoded vertex + index bytes
-constexpr uint64_t kMaxImageTexels = uint64_t(1) << 28;    // per image: 16384 x 16384
-constexpr uint64_t kMaxTotalTexels = uint64_t(1) << 29;    // all images of a scene together
+constexpr uint64_t kMaxImageTexels = uint64_t(1) << 28;    // per image: 16384 x 16384, 1 GiB of 8-bit RGBA
+constexpr uint64_t kMaxTotalTexels = uint64_t(1) << 29;    // all images of a scene together (2 GiB)
 constexpr uint32_t kMaxInstances = uint32_t(1) << 22;      // instIds per scene
 constexpr uint64_t kMaxReadBytes = uint64_t(1) << 33;      // all files a scene's URIs name
 constexpr size_t kMaxMessageChars = 500;                   // of a LoadError, after the path
@@ -350,11 +351,6 @@ bool isFloatOrUnorm(const tg::Accessor& a) {
     return a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
            (a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
                              a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT));
-}
-
-// The exact sRGB EOTF (IEC 61966-2-1), used per texel before filtering (conventions.md).
-double srgbToLinear(double c) {
-    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
 }
 
 // The light a node carries through KHR_lights_punctual, -1 for none.
@@ -1140,10 +1136,11 @@ private:
             fail(what + " cannot be decoded: " + e.what);
         }
 
-        // The float texels are allocated only once stb has decoded the data.
+        // The texels are allocated only once stb has decoded the data.
         Image out;
         out.width = width;
         out.height = height;
+        out.srgb = srgb;
         int w = 0, h = 0, c = 0;
         // stb expands grey, grey+alpha and RGB to RGBA (alpha 1) with 4 requested channels.
         if (stbi_is_16_bit_from_memory(bytes, int(size))) {
@@ -1157,20 +1154,12 @@ private:
                     const double v = data.get()[t * 4 + size_t(k)] / 65535.0;
                     out.texels[t][k] = float(srgb && k < 3 ? srgbToLinear(v) : v);
                 }
-        } else {
+        } else {  // the bytes kept as they are (Image::texel decodes them)
             const std::unique_ptr<stbi_uc, void (*)(void*)> data(
                 stbi_load_from_memory(bytes, int(size), &w, &h, &c, 4), &stbi_image_free);
             if (!data || w != width || h != height)
                 fail(what + " cannot be decoded: " + stbReason());
-            float table[2][256];  // [srgb][byte]
-            for (int v = 0; v < 256; ++v) {
-                table[0][v] = float(v / 255.0);
-                table[1][v] = float(srgbToLinear(v / 255.0));
-            }
-            out.texels.resize(size_t(texels));
-            for (size_t t = 0; t < texels; ++t)
-                for (int k = 0; k < 4; ++k)
-                    out.texels[t][k] = table[srgb && k < 3 ? 1 : 0][data.get()[t * 4 + size_t(k)]];
+            out.rgba8.assign(data.get(), data.get() + size_t(texels) * 4);
         }
         const int32_t result = int32_t(scene_.images.size());
         scene_.images.push_back(std::move(out));

@@ -47,6 +47,31 @@ int wrapIndex(int i, int size, WrapMode mode) {
 
 }  // namespace
 
+// A byte's float value: v[0] as stored, scaled to [0, 1]; v[1] sRGB-decoded. Rounded once
+// from double: the values the loader stored per texel before images kept their bytes.
+struct ByteValues {
+    float v[2][256];
+};
+static const ByteValues& byteValues() {
+    static const ByteValues table = [] {
+        ByteValues t{};
+        for (int b = 0; b < 256; ++b) {
+            t.v[0][b] = float(b / 255.0);
+            t.v[1][b] = float(srgbToLinear(b / 255.0));
+        }
+        return t;
+    }();
+    return table;
+}
+
+glm::vec4 Image::texel(size_t i) const {
+    if (rgba8.empty()) return texels[i];
+    const ByteValues& table = byteValues();
+    const float* colour = table.v[srgb ? 1 : 0];
+    const uint8_t* t = rgba8.data() + 4 * i;
+    return {colour[t[0]], colour[t[1]], colour[t[2]], table.v[0][t[3]]};
+}
+
 glm::vec4 sampleTexture(const Image& image, const TextureRef& ref, glm::vec2 uv) {
     if (image.width <= 0 || image.height <= 0) return glm::vec4(1.0f);
     const glm::vec3 t = ref.uvTransform * glm::vec3(uv, 1.0f);
@@ -62,7 +87,7 @@ glm::vec4 sampleTexture(const Image& image, const TextureRef& ref, glm::vec2 uv)
     const int x0 = int(fx0), y0 = int(fy0);
     const int xa = wrapIndex(x0, image.width, ref.wrapS), xb = wrapIndex(x0 + 1, image.width, ref.wrapS);
     const int ya = wrapIndex(y0, image.height, ref.wrapT), yb = wrapIndex(y0 + 1, image.height, ref.wrapT);
-    auto texel = [&](int x, int y) { return image.texels[size_t(y) * size_t(image.width) + size_t(x)]; };
+    auto texel = [&](int x, int y) { return image.texel(size_t(y) * size_t(image.width) + size_t(x)); };
     const glm::vec4 top = glm::mix(texel(xa, ya), texel(xb, ya), fx);
     const glm::vec4 bottom = glm::mix(texel(xa, yb), texel(xb, yb), fx);
     return glm::mix(top, bottom, fy);

@@ -6,6 +6,8 @@
 // the sampler's wrap mode). Used by every renderer's shading; any thread.
 #pragma once
 
+#include <cmath>
+
 #include <glm/glm.hpp>
 
 #include "scene/scene.h"
@@ -27,6 +29,11 @@ float specularExponent(float roughness);
 /// Maps metallic-roughness values to reflectivities (no textures involved).
 SurfaceReflectance mapMetallicRoughness(const glm::vec3& base, float metallic, float roughness,
                                         const glm::vec3& emitted);
+
+/// The exact sRGB EOTF (IEC 61966-2-1), applied per texel before filtering (conventions.md).
+inline double srgbToLinear(double c) {
+    return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
 
 /// Bilinear sample of level 0 at `uv` (after the reference's uvTransform), wrap per axis.
 glm::vec4 sampleTexture(const Image& image, const TextureRef& ref, glm::vec2 uv);

@@ -42,13 +42,21 @@ struct Draw {
 
 enum class WrapMode : uint8_t { Repeat, ClampToEdge, MirroredRepeat };
 
-/// Decoded texture image, float RGBA, row 0 at the top (glTF's uv (0,0) corner).
-/// Colour textures (base colour, emissive) are decoded from sRGB to linear per texel at
-/// load time; data textures (metallic-roughness) are kept as stored, scaled to [0, 1].
+/// Decoded texture image, RGBA, row 0 at the top (glTF's uv (0,0) corner). texel() gives
+/// a texel as linear float RGBA: colour textures (base colour, emissive) decoded from sRGB,
+/// data textures (metallic-roughness) as stored, scaled to [0, 1]; alpha always linear.
+/// 8-bit files (nearly all) keep their bytes, 4 a texel, turned into float per read
+/// through a 256-entry table (material.cpp): a quarter of the memory of float texels, the
+/// same values bit for bit. 16-bit files are decoded to float at load time.
 struct Image {
     int width = 0;
     int height = 0;
-    std::vector<glm::vec4> texels;  // width * height, row-major
+    bool srgb = false;              // colour texture: rgba8's R, G, B are sRGB-encoded
+    std::vector<uint8_t> rgba8;     // 8-bit files: width * height * 4, row-major
+    std::vector<glm::vec4> texels;  // 16-bit files: width * height, row-major, linear
+
+    size_t texelCount() const { return size_t(width) * size_t(height); }
+    glm::vec4 texel(size_t i) const;  // i < texelCount(); material.cpp
 };
 
 /// A material's reference to a texture: which decoded image, how to wrap, which uv set,

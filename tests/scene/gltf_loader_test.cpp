@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "scene/material.h"
 #include "scene/scene_summary.h"
 
 // Static: tessera_image compiles its own copy. The JPEG encoder makes test images.
@@ -396,7 +397,7 @@ TEST_P(ManifestScene, LoadsWithTheManifestCounts) {
     EXPECT_EQ(row["has_textures"] == "yes", !scene.images.empty());
     for (const Image& image : scene.images) {
         EXPECT_GT(image.width, 0);
-        EXPECT_EQ(image.texels.size(), size_t(image.width) * size_t(image.height));
+        EXPECT_EQ(image.rgba8.size() + image.texels.size() * 4, image.texelCount() * 4);
     }
 
     // MANIFEST counts the camera and light objects a file declares; the scene holds one
@@ -848,13 +849,13 @@ TEST_F(GltfLoaderTest, ImagesPerColourSpaceAreDecodedAndShared) {
     auto eotf = [](double c) {
         return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
     };
-    EXPECT_FLOAT_EQ(srgb.texels[0].r, float(eotf(188 / 255.0)));
-    EXPECT_EQ(srgb.texels[0].g, 0.0f);
-    EXPECT_EQ(srgb.texels[0].b, 1.0f);
-    EXPECT_FLOAT_EQ(srgb.texels[1].b, float(eotf(30 / 255.0)));
-    EXPECT_FLOAT_EQ(srgb.texels[1].a, 128 / 255.0f);  // alpha stays linear
-    EXPECT_FLOAT_EQ(linear.texels[0].r, 188 / 255.0f);
-    EXPECT_FLOAT_EQ(linear.texels[1].g, 20 / 255.0f);
+    EXPECT_FLOAT_EQ(srgb.texel(0).r, float(eotf(188 / 255.0)));
+    EXPECT_EQ(srgb.texel(0).g, 0.0f);
+    EXPECT_EQ(srgb.texel(0).b, 1.0f);
+    EXPECT_FLOAT_EQ(srgb.texel(1).b, float(eotf(30 / 255.0)));
+    EXPECT_FLOAT_EQ(srgb.texel(1).a, 128 / 255.0f);  // alpha stays linear
+    EXPECT_FLOAT_EQ(linear.texel(0).r, 188 / 255.0f);
+    EXPECT_FLOAT_EQ(linear.texel(1).g, 20 / 255.0f);
     // Sampler 0 on texture 0; texture 1 has none (Repeat).
     EXPECT_EQ(m.baseColorTexture.wrapS, WrapMode::ClampToEdge);
     EXPECT_EQ(m.baseColorTexture.wrapT, WrapMode::MirroredRepeat);
@@ -875,12 +876,48 @@ TEST_F(GltfLoaderTest, SixteenBitAndGreyImagesBecomeRgba) {
     const Material& m = s.materials.at(0);
     const Image& g16 = s.images[size_t(m.metallicRoughnessTexture.image)];
     ASSERT_EQ(g16.height, 2);
-    EXPECT_EQ(g16.texels[0], glm::vec4(1.0f));
-    EXPECT_FLOAT_EQ(g16.texels[1].g, float(13107 / 65535.0));
-    EXPECT_EQ(g16.texels[1].a, 1.0f);
+    EXPECT_TRUE(g16.rgba8.empty());  // 16-bit: float texels
+    EXPECT_EQ(g16.texel(0), glm::vec4(1.0f));
+    EXPECT_FLOAT_EQ(g16.texel(1).g, float(13107 / 65535.0));
+    EXPECT_EQ(g16.texel(1).a, 1.0f);
     const Image& ga = s.images[size_t(m.emissiveTexture.image)];
-    EXPECT_FLOAT_EQ(ga.texels[0].r, float(std::pow((0.2 + 0.055) / 1.055, 2.4)));
-    EXPECT_FLOAT_EQ(ga.texels[0].a, 0.8f);
+    EXPECT_FLOAT_EQ(ga.texel(0).r, float(std::pow((0.2 + 0.055) / 1.055, 2.4)));
+    EXPECT_FLOAT_EQ(ga.texel(0).a, 0.8f);
+}
+
+// 8-bit images keep their bytes (4 a texel, not float RGBA's 16) and read back as the
+// exact EOTF of every byte value, rounded once from double; 16-bit ones are float.
+TEST_F(GltfLoaderTest, EightBitImagesKeepTheirBytesAndReadAsFloats) {
+    GltfBuilder b = texturedTriangle({{"pbrMetallicRoughness",
+                                       {{"baseColorTexture", {{"index", 0}}}, {"metallicRoughnessTexture", {{"index", 1}}}}}});
+    std::vector<uint16_t> ramp(256 * 4);
+    for (int v = 0; v < 256; ++v)
+        for (int k = 0; k < 4; ++k) ramp[size_t(v * 4 + k)] = uint16_t(k == 3 ? 255 - v : v);
+    const std::vector<uint8_t> png = makePng(256, 1, 6, 8, ramp);
+    b.doc["images"] = json::array({{{"bufferView", b.view(png)}, {"mimeType", "image/png"}}});
+    const Scene s = load(b);
+    const Material& m = s.materials.at(0);
+    const Image& srgb = s.images[size_t(m.baseColorTexture.image)];
+    const Image& linear = s.images[size_t(m.metallicRoughnessTexture.image)];
+    for (const Image* image : {&srgb, &linear}) {
+        ASSERT_EQ(image->texelCount(), 256u);
+        EXPECT_EQ(image->rgba8.size(), 256u * 4);
+        EXPECT_TRUE(image->texels.empty());
+    }
+    EXPECT_TRUE(srgb.srgb);
+    EXPECT_FALSE(linear.srgb);
+    for (int v = 0; v < 256; ++v) {
+        const double c = v / 255.0;
+        const float decoded = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+        const float alpha = float((255 - v) / 255.0);
+        EXPECT_EQ(srgb.texel(size_t(v)), glm::vec4(decoded, decoded, decoded, alpha)) << v;
+        EXPECT_EQ(linear.texel(size_t(v)), glm::vec4(float(c), float(c), float(c), alpha)) << v;
+    }
+    // Bilinear sampling reads through texel(): halfway between bytes 10 and 11.
+    TextureRef ref = m.baseColorTexture;
+    ref.wrapS = ref.wrapT = WrapMode::ClampToEdge;
+    EXPECT_EQ(sampleTexture(srgb, ref, {11.0f / 256.0f, 0.5f}),
+              glm::mix(srgb.texel(10), srgb.texel(11), 0.5f));
 }
 
 TEST_F(GltfLoaderTest, IgnoredFeaturesWarnOncePerFile) {
@@ -969,7 +1006,7 @@ TEST_F(GltfLoaderTest, ImageMemoryIsBoundedByItsBytesNotItsHeaders) {
         const Scene s = loadGltf(write("zeros.gltf", doc));
         ASSERT_EQ(s.images.size(), 1u);
         EXPECT_EQ(s.images[0].width, side);
-        EXPECT_EQ(s.images[0].texels.back(), glm::vec4(0, 0, 0, 1));
+        EXPECT_EQ(s.images[0].texel(s.images[0].texelCount() - 1), glm::vec4(0, 0, 0, 1));
     }
 
     // A uniform JPEG from stb's encoder at quality 1 (about 64 texels a byte) loads; the
