@@ -180,6 +180,14 @@ struct TriangleLanes {
     vec3x rDiffuse, rSpecular, ambientEmitted;  // !kColors: the material's terms
 };
 
+// A per-triangle shading normal's terms as shadeLanes' per-pixel form computes them:
+// v / |v|, that vector's length (~1) and 1 / length (1 where not > 0).
+TESSERA_FORCEINLINE void unitNormalTerms(const vec3x& v, vec3x& unit, vfloatx& len, vfloatx& invN) {
+    unit = v * (vfloatx(1.0f) / sqrt(dot(v, v)));
+    len = sqrt(dot(unit, unit));
+    invN = vfloatx(1.0f) / select(len > vfloatx(0.0f), len, vfloatx(1.0f));
+}
+
 // The terms of TriangleLanes that depend on the triangle alone.
 template <bool kColors, bool kNormals>
 TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes& t) {
@@ -200,18 +208,13 @@ TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes&
         };
         t.flatNormals = t.normalsUsable & same(t.normal[0], t.normal[1]) & same(t.normal[0], t.normal[2]);
         if (any(t.flatNormals)) {
-            const vec3x& n = t.normal[0];
-            t.flatUnit = n * (vfloatx(1.0f) / sqrt(dot(n, n)));
-            t.flatLen = sqrt(dot(t.flatUnit, t.flatUnit));
-            t.flatInvN = vfloatx(1.0f) / select(t.flatLen > vfloatx(0.0f), t.flatLen, vfloatx(1.0f));
+            unitNormalTerms(t.normal[0], t.flatUnit, t.flatLen, t.flatInvN);
         } else {  // unread (no lane is flat); set so that nothing is read uninitialised
             t.flatUnit = {vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)};
             t.flatLen = t.flatInvN = vfloatx(0.0f);
         }
     } else {  // shadeLanes' normalisation of the face normal, once
-        t.faceUnit = t.face * (vfloatx(1.0f) / sqrt(dot(t.face, t.face)));
-        t.faceLen = sqrt(dot(t.faceUnit, t.faceUnit));
-        t.faceInvN = vfloatx(1.0f) / select(t.faceLen > vfloatx(0.0f), t.faceLen, vfloatx(1.0f));
+        unitNormalTerms(t.face, t.faceUnit, t.faceLen, t.faceInvN);
     }
     if constexpr (!kColors) {
         const MaterialLanes& m = t.material;

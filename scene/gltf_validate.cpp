@@ -120,8 +120,7 @@ void checkJpeg(const unsigned char* bytes, size_t size) {
         }
         if (size - at < 4) return;
         const size_t length = readU16be(bytes + at + 2);  // counts itself, not the marker
-        if (length < 2 || length > size - at - 2)
-        {
+        if (length < 2 || length > size - at - 2) {
             char name[8];
             std::snprintf(name, sizeof name, "0xFF%02X", marker);
             fail("JPEG segment " + std::string(name) + " at byte " + std::to_string(at) +

@@ -49,27 +49,25 @@ int wrapIndex(int i, int size, WrapMode mode) {
 
 // A byte's float value: v[0] as stored, scaled to [0, 1]; v[1] sRGB-decoded. Rounded once
 // from double: the values the loader stored per texel before images kept their bytes.
+// Built before main (nothing samples a texture during static initialisation), so a
+// texel read pays no guard of a function-local static.
 struct ByteValues {
     float v[2][256];
 };
-static const ByteValues& byteValues() {
-    static const ByteValues table = [] {
-        ByteValues t{};
-        for (int b = 0; b < 256; ++b) {
-            t.v[0][b] = float(b / 255.0);
-            t.v[1][b] = float(srgbToLinear(b / 255.0));
-        }
-        return t;
-    }();
-    return table;
-}
+static const ByteValues kByteValues = [] {
+    ByteValues t{};
+    for (int b = 0; b < 256; ++b) {
+        t.v[0][b] = float(b / 255.0);
+        t.v[1][b] = float(srgbToLinear(b / 255.0));
+    }
+    return t;
+}();
 
 glm::vec4 Image::texel(size_t i) const {
     if (rgba8.empty()) return texels[i];
-    const ByteValues& table = byteValues();
-    const float* colour = table.v[srgb ? 1 : 0];
+    const float* colour = kByteValues.v[srgb ? 1 : 0];
     const uint8_t* t = rgba8.data() + 4 * i;
-    return {colour[t[0]], colour[t[1]], colour[t[2]], table.v[0][t[3]]};
+    return {colour[t[0]], colour[t[1]], colour[t[2]], kByteValues.v[0][t[3]]};
 }
 
 glm::vec4 sampleTexture(const Image& image, const TextureRef& ref, glm::vec2 uv) {

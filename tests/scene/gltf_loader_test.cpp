@@ -743,6 +743,9 @@ TEST_F(GltfLoaderTest, TraversalIsDepthFirstWithChildrenInOrder) {
 
 // --- Materials, textures, images -------------------------------------------------------
 
+// The sRGB EOTF written out here, independent of the loader's (scene/material.h).
+double eotf(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+
 // A scene whose one triangle uses material 0 and textures over image 0 (a 2x1 RGBA PNG).
 GltfBuilder texturedTriangle(json material) {
     GltfBuilder b = oneTriangle();
@@ -846,9 +849,6 @@ TEST_F(GltfLoaderTest, ImagesPerColourSpaceAreDecodedAndShared) {
     const Image& linear = s.images[size_t(m.metallicRoughnessTexture.image)];
     ASSERT_EQ(srgb.width, 2);
     ASSERT_EQ(srgb.height, 1);
-    auto eotf = [](double c) {
-        return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
-    };
     EXPECT_FLOAT_EQ(srgb.texel(0).r, float(eotf(188 / 255.0)));
     EXPECT_EQ(srgb.texel(0).g, 0.0f);
     EXPECT_EQ(srgb.texel(0).b, 1.0f);
@@ -908,7 +908,7 @@ TEST_F(GltfLoaderTest, EightBitImagesKeepTheirBytesAndReadAsFloats) {
     EXPECT_FALSE(linear.srgb);
     for (int v = 0; v < 256; ++v) {
         const double c = v / 255.0;
-        const float decoded = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+        const float decoded = float(eotf(c));
         const float alpha = float((255 - v) / 255.0);
         EXPECT_EQ(srgb.texel(size_t(v)), glm::vec4(decoded, decoded, decoded, alpha)) << v;
         EXPECT_EQ(linear.texel(size_t(v)), glm::vec4(float(c), float(c), float(c), alpha)) << v;
