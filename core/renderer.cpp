@@ -45,8 +45,12 @@ Renderer::Renderer(const scene::Scene& scene, const RenderOptions& options)
     if (options_.binSize <= 0 || options_.binSize % kTileSize != 0)
         throw std::invalid_argument("bin size must be a positive multiple of " +
                                     std::to_string(kTileSize));
-    if (options_.spatialOrder.value_or(true)) orders_ = spatialOrders(scene_, options_.spatialOrder.has_value());
-    if (options_.clusterCulling) clusters_ = buildClusterCulling(scene_, &orders_);
+    // Sorting and bounding a mesh's triangles costs far more than one frame of it; a
+    // position box a primitive, far less (inside_view.h), and it pays in the first frame.
+    const bool manyFrames = !options_.oneFrame;
+    if (options_.spatialOrder.value_or(manyFrames)) orders_ = spatialOrders(scene_, options_.spatialOrder.has_value());
+    culls_ = options_.clusterCulling.value_or(manyFrames);
+    if (culls_) clusters_ = buildClusterCulling(scene_, &orders_);
     if (options_.insideView) boxes_ = positionBoxes(scene_);
 }
 
@@ -84,7 +88,7 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
 
     const auto t1 = std::chrono::steady_clock::now();
     runFrontEnd(scene_, geometry_, options_.binSize, frontEnd_, grid_, &local.frontEnd, kernels_,
-                options_.clusterCulling ? &clusters_ : nullptr,
+                culls_ ? &clusters_ : nullptr,
                 FrontEndOptions{options_.deferBackFaces, options_.pixelFragments, &geometry_.facing,
                                 &orders_, options_.backFaceCandidates});
     local.frontEndMs = msSince(t1);

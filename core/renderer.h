@@ -29,13 +29,20 @@ struct RenderOptions {
     std::optional<Isa> isa;          // force a kernel ISA (else TESSERA_ISA, else the best)
     bool specialise = true;          // shade with the kernel for just the streams used
                                      // (false: the generic kernel, to measure the saving)
-    bool clusterCulling = true;      // drop back-facing 64-triangle clusters whole (exact:
-                                     // the same image; false to measure the saving)
+    std::optional<bool> clusterCulling;  // drop back-facing 64-triangle clusters whole
+                                         // (exact: the same image): forced on or off (else
+                                         // unless oneFrame; off to measure the saving)
     bool insideView = true;          // stage 1 skips the outcode tests of draws wholly in
                                      // view (inside_view.h; exact likewise)
     std::optional<bool> spatialOrder;  // the front end walks meshes' triangles along a
-                                       // Morton curve: forced on or off (else where it
-                                       // narrows clusters, triangle_order.h; exact likewise)
+                                       // Morton curve: forced on or off (else, unless
+                                       // oneFrame, where it narrows clusters,
+                                       // triangle_order.h; exact likewise)
+    bool oneFrame = false;           // the renderer draws one frame (tessera render): the
+                                     // per-scene structures that pay back only over frames,
+                                     // the spatial order and the cluster bounds, are built
+                                     // only where forced: for the dragon they cost
+                                     // ~0.15 s, and save ~1.1 ms a frame (README, Usage).
     bool deferBackFaces = true;      // raster double-sided back faces last, past a depth
                                      // floor per tile (raster.h; exact likewise)
     bool pixelFragments = true;      // triangles of one or two pixel centres binned as
@@ -69,6 +76,11 @@ public:
     /// (FacingTable::FrontEnd), and the first call after it sets the rest (fillFacing).
     const FrameGeometry& geometry();
 
+    /// The triangle orders the front end walks (empty where none was built).
+    const TriangleOrders& triangleOrders() const { return orders_; }
+    /// Whether the front end tests clusters (RenderOptions::clusterCulling).
+    bool culls() const { return culls_; }
+
     /// The ISA of the kernels this renderer runs.
     Isa isa() const { return kernels_->isa; }
 
@@ -81,8 +93,9 @@ private:
     FrameGeometry geometry_;
     bool facingWhole_ = true;  // geometry_.facing has every entry of this frame (geometry())
     TriangleOrders orders_;    // built once, per primitive (options_.spatialOrder)
-    ClusterCulling clusters_;  // built once, for single-sided draws (options_.clusterCulling),
-                               // of the order the front end walks
+    bool culls_ = false;       // options_.clusterCulling resolved
+    ClusterCulling clusters_;  // built once where culls_, for single-sided draws, of the
+                               // order the front end walks
     std::vector<PositionBox> boxes_;  // built once, per primitive (options_.insideView)
     FrontEndScratch frontEnd_;
     BinGrid grid_;

@@ -85,6 +85,7 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--quiet" || a == "-q") o.quiet = true;
         else if (a == "--generic-shading") o.render.specialise = false;
         else if (a == "--no-cluster-culling") o.render.clusterCulling = false;
+        else if (a == "--cluster-culling") o.render.clusterCulling = parseOnOffAuto(a, value());
         else if (a == "--no-inside-view") o.render.insideView = false;
         else if (a == "--spatial-order") o.render.spatialOrder = parseOnOffAuto(a, value());
         else if (a == "--no-deferred-back-faces") o.render.deferBackFaces = false;

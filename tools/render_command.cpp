@@ -4,6 +4,7 @@
 // rasterizer or the Embree reference, written as EXR, PNG or PPM by the output extension.
 #include <chrono>
 #include <iostream>
+#include <optional>
 
 #include "core/renderer.h"
 #include "scene/image_io.h"
@@ -27,11 +28,17 @@ int renderCommand(int argc, char** argv) {
     // keeps no depth keys; the ray caster fills them for shadeFrame.
     vb.keepDepthKey = o.backend != "raster";
     FrameTargets targets;
-    Renderer renderer(scene, o.render);
     FrameStats stats;
-    const auto t0 = std::chrono::steady_clock::now();
+    std::optional<Renderer> renderer;  // the raster backend's
     if (o.backend == "raster") {
-        renderer.render(camera, vb, targets, &stats);
+        // One frame: what pays back only over frames is built only where forced (renderer.h).
+        RenderOptions options = o.render;
+        options.oneFrame = true;
+        renderer.emplace(scene, options);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    if (renderer) {
+        renderer->render(camera, vb, targets, &stats);
     } else {
         // The reference: same geometry, rays instead of raster, the same shading.
         const FrameGeometry geometry = transformVertices(scene, camera);

@@ -86,6 +86,8 @@ TEST_F(ValidateCommand, TextReportAndUsageErrors) {
     EXPECT_EQ(runTessera("bench builtin:cube --width 64 --height 48 --frames 1 --shade-prefetch on -q").exitCode, 0);
     EXPECT_EQ(runTessera("bench builtin:cube --spatial-order always 2>/dev/null").exitCode, 2);
     EXPECT_EQ(runTessera("bench builtin:sphere:2000 --width 64 --height 48 --frames 1 --spatial-order on -q").exitCode, 0);
+    EXPECT_EQ(runTessera("bench builtin:cube --cluster-culling sometimes 2>/dev/null").exitCode, 2);
+    EXPECT_EQ(runTessera("bench builtin:sphere:2000 --width 64 --height 48 --frames 1 --cluster-culling off -q").exitCode, 0);
 }
 
 TEST_F(ValidateCommand, CompareOfTheTwoBackendsPasses) {
