@@ -4,7 +4,9 @@
 // through shade with the frame targets in memory (no scene load, no file output); median
 // and min frame ms, per-stage ms, triangles/s, pixels/s, peak memory, ISA, CPU model.
 // `--versus FLAGS` times a second renderer with those options, frame for frame in turn
-// with the first, and reports the median ratio of neighbouring frames (B / A).
+// with the first, and reports the median ratio of neighbouring frames (B / A);
+// `--versus-block K` alternates blocks of K timed frames instead, each block after an
+// untimed frame, and reports the median ratio of neighbouring blocks' medians.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -107,14 +109,43 @@ int benchCommand(int argc, char** argv) {
         // pair of neighbouring frames cancels what a run-to-run comparison cannot.
         Series a, b;
         std::vector<double> ratios;
-        for (int f = 0; f < o.frames; ++f) {
-            if (other && f % 2 == 1) other->render(camera, vb, targets, &otherStats);
-            renderer.render(camera, vb, targets, &stats);
-            if (other && f % 2 == 0) other->render(camera, vb, targets, &otherStats);
-            a.add(stats);
-            if (other) {
-                b.add(otherStats);
-                ratios.push_back(otherStats.totalMs / stats.totalMs);
+        if (other && o.versusBlock > 1) {
+            // Blocks, ABBA: a renderer's first frame after the other's is not timed. Frame by
+            // frame, a renderer of 2 threads after one of 1 paid ~2 ms of the dragon's 15 (its
+            // frames against a 2-thread twin's: 17.4 against 15.4 ms), which a run of frames
+            // at one thread count does not (README, Performance).
+            const int k = o.versusBlock;
+            auto block = [&](Renderer& r, FrameStats& s, Series& series) {
+                r.render(camera, vb, targets, &s);
+                std::vector<double> times;
+                for (int i = 0; i < k; ++i) {
+                    r.render(camera, vb, targets, &s);
+                    series.add(s);
+                    times.push_back(s.totalMs);
+                }
+                return median(times);
+            };
+            for (int f = 0, pair = 0; f < o.frames; f += k, ++pair) {
+                double ma = 0.0, mb = 0.0;
+                if (pair % 2 == 0) {
+                    ma = block(renderer, stats, a);
+                    mb = block(*other, otherStats, b);
+                } else {
+                    mb = block(*other, otherStats, b);
+                    ma = block(renderer, stats, a);
+                }
+                ratios.push_back(mb / ma);
+            }
+        } else {
+            for (int f = 0; f < o.frames; ++f) {
+                if (other && f % 2 == 1) other->render(camera, vb, targets, &otherStats);
+                renderer.render(camera, vb, targets, &stats);
+                if (other && f % 2 == 0) other->render(camera, vb, targets, &otherStats);
+                a.add(stats);
+                if (other) {
+                    b.add(otherStats);
+                    ratios.push_back(otherStats.totalMs / stats.totalMs);
+                }
             }
         }
         const double med = median(a.total);
@@ -126,7 +157,7 @@ int benchCommand(int argc, char** argv) {
             {"width", camera.width},
             {"height", camera.height},
             {"threads", threads},
-            {"frames", o.frames},
+            {"frames", a.total.size()},  // timed (--versus-block rounds up to whole blocks)
             {"frame_ms_median", med},
             {"frame_ms_min", *std::min_element(a.total.begin(), a.total.end())},
             {"stage_ms_median", a.stages()},
@@ -153,7 +184,9 @@ int benchCommand(int argc, char** argv) {
                 {"flags", o.versus},
                 {"frame_ms_median", median(b.total)},
                 {"stage_ms_median", b.stages()},
-                {"ratio_median", median(ratios)},  // B / A, frame by frame
+                {"ratio_median", median(ratios)},  // B / A, frame by frame or block by block
+                {"block", o.versusBlock},
+                {"pairs", ratios.size()},
                 {"isa", isaName(other->isa())},
             };
         results.push_back(r);
@@ -167,7 +200,8 @@ int benchCommand(int argc, char** argv) {
                           << median(b.total) << " ms  (";
                 b.printStages(std::cout);
                 std::cout << ")  B/A " << std::setprecision(3) << median(ratios) << " (median of " << ratios.size()
-                          << " frame pairs)\n";
+                          << (o.versusBlock > 1 ? " block pairs, " + std::to_string(o.versusBlock) + " frames a block)\n"
+                                                : std::string(" frame pairs)\n"));
             }
         }
     }

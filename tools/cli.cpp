@@ -79,6 +79,7 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--diff") o.diffPath = value();
         else if (a == "--frames") o.frames = parseInt(a, value(), 1, 100000);
         else if (a == "--versus") o.versus = value();
+        else if (a == "--versus-block") o.versusBlock = parseInt(a, value(), 1, 100000);
         else if (a == "--normals") o.render.normalLayer = true;
         else if (a == "--albedo") o.render.albedoLayer = true;
         else if (a == "--aovs") o.render.normalLayer = o.render.albedoLayer = true;

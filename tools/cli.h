@@ -35,6 +35,8 @@ struct CommonOptions {
     std::string jsonPath;                // --json OUT (bench)
     int frames = 10;                     // --frames N (bench)
     std::string versus;                  // --versus "FLAGS" (bench): B's render options
+    int versusBlock = 1;                 // --versus-block K (bench): A and B alternate K frames
+                                         // at a time, each block after one untimed frame
     bool quiet = false;
 };
 

@@ -25,6 +25,8 @@ const char* kUsage =
     "           [--shade-prefetch on|off|auto] [--spatial-order on|off|auto]\n"
     "           [--no-back-face-candidates]\n"
     "           [--versus \"FLAGS\"]  (frames in turn with FLAGS' options: the B/A ratio)\n"
+    "           [--versus-block K]  (A and B in turn K frames at a time, each block after\n"
+    "           an untimed frame)\n"
     "           (render too: to measure what each saves; render draws one frame, so its\n"
     "           auto is off for the cluster culling and the spatial order, which pay back\n"
     "           only over frames)\n"

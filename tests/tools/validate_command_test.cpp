@@ -221,6 +221,20 @@ TEST_F(ValidateCommand, BenchVersusTimesTheSecondOptionsInTurn) {
     EXPECT_EQ(v["isa"], "scalar");
     EXPECT_GT(v["frame_ms_median"].get<double>(), 0.0);
     EXPECT_GT(v["ratio_median"].get<double>(), 0.0);
+    EXPECT_EQ(v["pairs"].get<size_t>(), 4u);  // frame by frame
     EXPECT_EQ(runTessera("bench builtin:cube --versus '--width 5' 2>/dev/null").exitCode, 2);
     EXPECT_EQ(runTessera("bench builtin:cube --versus 'builtin:demo' 2>/dev/null").exitCode, 2);
+}
+
+// `--versus-block K`: A and B take turns K timed frames at a time; the frames round up to
+// whole blocks, and the ratio is one per pair of blocks.
+TEST_F(ValidateCommand, BenchVersusBlockTakesTurnsInWholeBlocks) {
+    const nlohmann::json j = benchSphere("--frames 5 --versus '--threads 1' --versus-block 2");
+    ASSERT_FALSE(j.is_null());
+    EXPECT_EQ(j["frames"].get<size_t>(), 6u);
+    const nlohmann::json& v = j["versus"];
+    EXPECT_EQ(v["block"].get<int>(), 2);
+    EXPECT_EQ(v["pairs"].get<size_t>(), 3u);
+    EXPECT_GT(v["ratio_median"].get<double>(), 0.0);
+    EXPECT_EQ(runTessera("bench builtin:cube --versus '--threads 1' --versus-block 0 2>/dev/null").exitCode, 2);
 }
