@@ -243,7 +243,10 @@ void writeExr(const std::string& path, const ImageLayers& layers) {
     // the standard attributes only: no capDate or other timestamp, so output is
     // reproducible.
     Imf::Header header(layers.width, layers.height);
+    if (layers.exrZipLevel < 1 || layers.exrZipLevel > 9)
+        fail(path, "EXR zip level " + std::to_string(layers.exrZipLevel) + " is not in 1-9");
     header.compression() = Imf::ZIP_COMPRESSION;
+    header.zipCompressionLevel() = layers.exrZipLevel;
     Imf::FrameBuffer frame;
     const int w = layers.width;
     const char* const zName[1] = {"Z"};

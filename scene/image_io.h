@@ -16,6 +16,12 @@ namespace tessera::scene {
 /// every 8-bit buffer stb_image_write indexes with `int` well below 2^31 bytes.
 inline constexpr int64_t kMaxImagePixels = int64_t(1) << 28;  // pixels
 
+/// The zlib level an EXR's ZIP blocks get unless asked otherwise: 1, the fastest. Lossless
+/// at every level; against OpenEXR's default of 4, level 1 takes `tessera render` at 1080p
+/// from 0.45-0.46 to 0.35-0.36 s on the dragon (of which the frame is ~0.1 s) and from
+/// 0.39-0.42 to 0.27-0.31 s on Box, for files 6-11% larger (README, Usage).
+inline constexpr int kDefaultExrZipLevel = 1;
+
 /// What a frame hands to the writers: plain pointers to row-major planes, row 0 = top.
 /// The writers only read through the pointers and keep none of them. EXR needs rgba, z,
 /// instId and primId; PNG and PPM read rgba only.
@@ -27,6 +33,7 @@ struct ImageLayers {
     const uint32_t* primId = nullptr;  // 1 per pixel, 0xFFFFFFFF on background
     const float* normal = nullptr;     // optional N layer: 3 floats per pixel, or null
     const float* albedo = nullptr;     // optional albedo layer: 3 floats per pixel, or null
+    int exrZipLevel = kDefaultExrZipLevel;  // EXR only: zlib level of the ZIP blocks, 1-9
 };
 
 /// Writes by the extension of `path`, compared case-insensitively: .exr, .png or .ppm.
@@ -35,7 +42,7 @@ struct ImageLayers {
 /// Any thread; calls on different paths may run concurrently.
 void writeImage(const std::string& path, const ImageLayers& layers);
 
-/// Scanline EXR, ZIP compression, data window = display window = (0,0)-(W-1,H-1), increasing
+/// Scanline EXR, ZIP compression at `exrZipLevel` (1-9, else the error names it), data window = display window = (0,0)-(W-1,H-1), increasing
 /// Y. Channels R, G, B, A, Z (FLOAT), instId, primId (UINT); N.X, N.Y, N.Z and albedo.R,
 /// albedo.G, albedo.B (FLOAT) only when `normal` / `albedo` are given. rgba, z, instId and
 /// primId are required. The same layers always give the same bytes (no timestamp is stored).

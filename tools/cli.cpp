@@ -61,6 +61,7 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
             return argv[++i];
         };
         if (a == "-o" || a == "--output") o.output = value();
+        else if (a == "--exr-zip-level") o.exrZipLevel = parseInt(a, value(), 1, 9);
         else if (a == "--width") o.width = parseInt(a, value(), 1, kMaxImageSize);
         else if (a == "--height") o.height = parseInt(a, value(), 1, kMaxImageSize);
         else if (a == "--eye") o.camera.eye = parseVec3(a, value());

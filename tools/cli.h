@@ -12,6 +12,7 @@
 
 #include "core/camera.h"
 #include "core/renderer.h"
+#include "scene/image_io.h"
 #include "scene/scene.h"
 
 namespace tessera::tools {
@@ -29,6 +30,7 @@ struct CommonOptions {
     RenderOptions render;
     std::optional<std::string> isa;      // --isa NAME (also TESSERA_ISA)
     std::string output;                  // -o / --output
+    int exrZipLevel = scene::kDefaultExrZipLevel;  // --exr-zip-level N (render): 1 fastest - 9 smallest
     std::string backend = "raster";      // --backend raster|raycast
     std::string diffPath;                // --diff OUT.png
     bool json = false;                   // --json

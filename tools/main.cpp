@@ -16,6 +16,7 @@ const char* kUsage =
     "usage: tessera <command> [options]\n"
     "  render   [SCENE] -o OUT.{exr,png,ppm} [--width W --height H] [camera flags]\n"
     "           [--backend raster|raycast] [--threads N] [--isa NAME] [--bin-size PX] [--aovs]\n"
+    "           [--exr-zip-level 1-9]  (default 1: the fastest; 9 the smallest file)\n"
     "  validate SCENE [camera flags] [--width W --height H] [--diff OUT.png] [--json]\n"
     "  compare  A.exr B.exr [--diff OUT.png] [--json]\n"
     "  info     SCENE\n"

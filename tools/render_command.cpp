@@ -62,6 +62,7 @@ int renderCommand(int argc, char** argv) {
     layers.primId = vb.primId.data();
     layers.normal = targets.normal.empty() ? nullptr : targets.normal.data();
     layers.albedo = targets.albedo.empty() ? nullptr : targets.albedo.data();
+    layers.exrZipLevel = o.exrZipLevel;
     scene::writeImage(o.output, layers);
     if (!o.quiet)
         std::cout << "rendered " << sceneArg << " (" << scene.triangleCount() << " triangles) at "

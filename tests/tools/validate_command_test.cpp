@@ -87,6 +87,8 @@ TEST_F(ValidateCommand, TextReportAndUsageErrors) {
     EXPECT_EQ(runTessera("bench builtin:cube --spatial-order always 2>/dev/null").exitCode, 2);
     EXPECT_EQ(runTessera("bench builtin:sphere:2000 --width 64 --height 48 --frames 1 --spatial-order on -q").exitCode, 0);
     EXPECT_EQ(runTessera("bench builtin:cube --cluster-culling sometimes 2>/dev/null").exitCode, 2);
+    EXPECT_EQ(runTessera("render builtin:cube -o never.exr --exr-zip-level 10 2>/dev/null").exitCode, 2);
+    EXPECT_FALSE(std::filesystem::exists("never.exr"));
     EXPECT_EQ(runTessera("bench builtin:sphere:2000 --width 64 --height 48 --frames 1 --cluster-culling off -q").exitCode, 0);
 }
 
