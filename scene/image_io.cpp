@@ -6,13 +6,13 @@
 #include "scene/image_io.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <span>
 #include <stdexcept>
 #include <string_view>
@@ -130,14 +130,15 @@ void writePngBytes(const std::string& path, int width, int height, const uint8_t
 /// OpenEXR (de)compresses line blocks on its process-wide pool, serially while its count is
 /// 0 (the default); a 1080p frame with all layers writes about 2x faster on 2 cores. With
 /// INCREASING_Y the blocks still land in file order, so the bytes do not depend on the count
-/// (a test checks this). Set once, and only where nobody in the process chose a count.
+/// (a test checks this). Set once, and only where nobody in the process chose a count:
+/// not setExrThreads, nor the host application through OpenEXR itself.
+/// The first of the two, setExrThreads or the first EXR read or write, decides.
+std::atomic<bool> gExrThreadsChosen{false};
+
 void useExrThreads() {
-    static std::once_flag once;
-    std::call_once(once, [] {
-        const unsigned cores = std::thread::hardware_concurrency();
-        if (Imf::globalThreadCount() == 0 && cores > 1)
-            Imf::setGlobalThreadCount(int(std::min(cores, 16u)));
-    });
+    if (gExrThreadsChosen.exchange(true)) return;
+    const unsigned cores = std::thread::hardware_concurrency();
+    if (Imf::globalThreadCount() == 0 && cores > 1) Imf::setGlobalThreadCount(int(std::min(cores, 16u)));
 }
 
 /// The optional 3-channel layers, in the order of their 3 floats per pixel.
@@ -230,6 +231,12 @@ void writeImage(const std::string& path, const ImageLayers& layers) {
                                 : "unknown image extension '" + ext + "'") +
                        "; expected .exr, .png or .ppm");
     }
+}
+
+void setExrThreads(int threads) {
+    if (threads <= 0) return;
+    Imf::setGlobalThreadCount(threads == 1 ? 0 : threads);  // 0: the calling thread alone
+    gExrThreadsChosen.store(true);
 }
 
 void writeExr(const std::string& path, const ImageLayers& layers) {

@@ -36,6 +36,11 @@ struct ImageLayers {
     int exrZipLevel = kDefaultExrZipLevel;  // EXR only: zlib level of the ZIP blocks, 1-9
 };
 
+/// The threads OpenEXR's process-wide pool (de)compresses with from now on: `threads` > 0
+/// (1: the calling thread alone), what `--threads N` asks of a command; 0 leaves the
+/// default, all cores up to 16 unless the process chose a count itself. Main thread.
+void setExrThreads(int threads);
+
 /// Writes by the extension of `path`, compared case-insensitively: .exr, .png or .ppm.
 /// Throws std::runtime_error("PATH: problem") on an unknown extension, a size that is not
 /// positive or exceeds kMaxImagePixels, a missing required layer, or an unwritable file.

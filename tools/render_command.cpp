@@ -63,6 +63,7 @@ int renderCommand(int argc, char** argv) {
     layers.normal = targets.normal.empty() ? nullptr : targets.normal.data();
     layers.albedo = targets.albedo.empty() ? nullptr : targets.albedo.data();
     layers.exrZipLevel = o.exrZipLevel;
+    scene::setExrThreads(o.render.threads);  // --threads N holds for the file too
     scene::writeImage(o.output, layers);
     if (!o.quiet)
         std::cout << "rendered " << sceneArg << " (" << scene.triangleCount() << " triangles) at "

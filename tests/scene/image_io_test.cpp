@@ -529,6 +529,28 @@ TEST(Exr, ZipLevelTradesSizeNotPixels) {
     std::remove(small.c_str());
 }
 
+// --threads N reaches OpenEXR's pool (setExrThreads), 1 as no pool at all; 0 leaves it.
+TEST(Exr, SetExrThreadsSetsThePoolAndWritingKeepsIt) {
+#if TESSERA_TEST_HAS_OPENEXR
+    const TestFrame f = makeFrame();
+    const std::string path = tempPath("threads.exr");
+    writeExr(path, f.layers(false, false));  // the default policy has run
+    const int chosen = Imf::globalThreadCount();
+    setExrThreads(3);
+    writeExr(path, f.layers(false, false));
+    EXPECT_EQ(Imf::globalThreadCount(), 3);
+    setExrThreads(1);
+    writeExr(path, f.layers(false, false));
+    EXPECT_EQ(Imf::globalThreadCount(), 0);
+    setExrThreads(0);
+    EXPECT_EQ(Imf::globalThreadCount(), 0);
+    Imf::setGlobalThreadCount(chosen);
+    std::remove(path.c_str());
+#else
+    GTEST_SKIP() << "needs OpenEXR's include directories (see HeaderAndPixelsReadWithOpenExrApi)";
+#endif
+}
+
 TEST(Exr, RequiredLayersMustBeGiven) {
     const TestFrame f = makeFrame();
     const std::string path = tempPath("missing.exr");
