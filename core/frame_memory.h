@@ -7,10 +7,16 @@
 // -write in memory; glibc's malloc puts large blocks at 16 bytes past a page.
 // (Transparent huge pages were tried, madvise(MADV_HUGEPAGE) on these arrays: no
 // measurable change on a 1080p background fill, so the allocator does not ask for them.)
+// resize() leaves new elements unwritten, not zeroed: every frame writes every pixel of
+// every target (background bins included; tests/core/renderer_test.cpp fills them with a
+// sentinel first), so a zeroing pass would only move a first frame's page faults onto the
+// main thread: the dragon's first frame at 1080p spent 66 ms in raster+shade against 7.5
+// warm, most of it the main thread's memset of ~57 MB of fresh pages.
 #pragma once
 
 #include <cstddef>
 #include <new>
+#include <utility>
 #include <vector>
 
 namespace tessera {
@@ -27,6 +33,14 @@ struct FrameAllocator {
         return static_cast<T*>(::operator new(n * sizeof(T), kAlignment));
     }
     void deallocate(T* p, size_t) noexcept { ::operator delete(p, kAlignment); }
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;  // default-initialised: for these scalars, unwritten
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
     template <class U>
     bool operator==(const FrameAllocator<U>&) const noexcept { return true; }
 };
