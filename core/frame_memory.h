@@ -5,14 +5,21 @@
 // bin edge at a multiple of 64) covers whole cache lines. The background writes stream
 // (simd/stream.h) and a streamed store that fills only part of a line costs a read-modify
 // -write in memory; glibc's malloc puts large blocks at 16 bytes past a page.
-// (Transparent huge pages were tried, madvise(MADV_HUGEPAGE) on these arrays: no
-// measurable change on a 1080p background fill, so the allocator does not ask for them.)
+// Arrays of 4 MiB and more are 2 MiB aligned and asked to take transparent huge pages
+// (madvise(MADV_HUGEPAGE), where the kernel's THP mode is madvise or always): a first frame
+// faults 512 times fewer pages. In one build, with and without (1080p, 2 threads, three
+// runs): the first frame's raster+shade took 24-29 against 44-46 ms on the dragon, 9-17
+// against 28-29 on Box, 29-37 against 46-51 on MetalRough; warm frames unchanged within
+// noise (bench, 20 frames: Box 4.73-4.94 against 4.76-5.18 ms, the dragon 14.3-16.1 against
+// 14.9-15.2). (An earlier try measured only a warm background fill, and saw no change.)
 // resize() leaves new elements unwritten, not zeroed: every frame writes every pixel of
 // every target (background bins included; tests/core/renderer_test.cpp fills them with a
 // sentinel first), so a zeroing pass would only move a first frame's page faults onto the
 // main thread: the dragon's first frame at 1080p spent 66 ms in raster+shade against 7.5
 // warm, most of it the main thread's memset of ~57 MB of fresh pages.
 #pragma once
+
+#include <sys/mman.h>
 
 #include <cstddef>
 #include <new>
@@ -30,9 +37,21 @@ struct FrameAllocator {
     FrameAllocator(const FrameAllocator<U>&) noexcept {}
     T* allocate(size_t n) {
         if (n > size_t(-1) / sizeof(T)) throw std::bad_alloc();
+        if (huge(n)) {
+            void* p = ::operator new(n * sizeof(T), kHugeAlignment);
+            madvise(p, (n * sizeof(T) + kHugePage - 1) & ~(kHugePage - 1), MADV_HUGEPAGE);
+            return static_cast<T*>(p);
+        }
         return static_cast<T*>(::operator new(n * sizeof(T), kAlignment));
     }
-    void deallocate(T* p, size_t) noexcept { ::operator delete(p, kAlignment); }
+    void deallocate(T* p, size_t n) noexcept {
+        if (huge(n)) return ::operator delete(p, kHugeAlignment);
+        ::operator delete(p, kAlignment);
+    }
+    static constexpr size_t kHugePage = size_t(2) << 20;
+    static constexpr std::align_val_t kHugeAlignment{kHugePage};
+    // By size alone, so that deallocate, given the same n, frees with the same alignment.
+    static bool huge(size_t n) { return n * sizeof(T) >= 2 * kHugePage; }
     template <class U>
     void construct(U* p) noexcept {
         ::new (static_cast<void*>(p)) U;  // default-initialised: for these scalars, unwritten
@@ -48,5 +67,27 @@ struct FrameAllocator {
 /// A frame-sized array: std::vector with the allocator above.
 template <class T>
 using FrameVector = std::vector<T, FrameAllocator<T>>;
+
+/// std::allocator whose resize() leaves new elements unwritten (default-initialised, so
+/// for aggregates and scalars nothing is stored): for arrays whose writer fills every
+/// element it appends or every frame (setup records, stage 1's vertex streams), where a
+/// zeroing pass would be one more write of every byte, on the resizing thread.
+template <class T>
+struct UnwrittenAllocator : std::allocator<T> {
+    UnwrittenAllocator() = default;
+    template <class U>
+    UnwrittenAllocator(const UnwrittenAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
+template <class T>
+using UnwrittenVector = std::vector<T, UnwrittenAllocator<T>>;
 
 }  // namespace tessera

@@ -293,8 +293,8 @@ private:
     const uint32_t* const primIds_;  // each position's primId; null: the position is the primId
     const scene::Material& material_;
     const std::span<const glm::vec4> clip_;
-    const std::vector<SubpixelXY>& snapped_;
-    const std::vector<uint32_t>& outcode_;
+    const UnwrittenVector<SubpixelXY>& snapped_;
+    const UnwrittenVector<uint32_t>& outcode_;
     const bool noOutcodes_;  // the whole draw is inside the view volume
     const ClipPlanes& planes_;
     const KernelTable& kernels_;

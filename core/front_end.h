@@ -13,6 +13,7 @@
 
 #include "core/binner.h"
 #include "core/cluster_cull.h"
+#include "core/frame_memory.h"
 #include "core/kernels.h"
 #include "core/triangle_setup.h"
 #include "core/vertex_stage.h"
@@ -64,22 +65,9 @@ struct FrontEndOptions {
     bool backFaceCandidates = true;
 };
 
-/// An allocator whose resize() leaves new elements unwritten instead of zeroing them: the
-/// setup kernels write every field of each record they append, and zeroing 112-byte records
-/// first cost 4% of a 1M-triangle frame (perf, MetalRoughSpheresNoTextures, 1 thread).
-/// SetupTriangle is an aggregate, so storage can hold one without a constructor call.
-template <class T>
-struct UnwrittenAllocator : std::allocator<T> {
-    UnwrittenAllocator() = default;
-    template <class U>
-    UnwrittenAllocator(const UnwrittenAllocator<U>&) noexcept {}
-    template <class U>
-    void construct(U*) noexcept {}
-    template <class U, class... Args>
-    void construct(U* p, Args&&... args) {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-};
+// The per-chunk arrays leave resize()'s new elements unwritten (frame_memory.h
+// UnwrittenAllocator): the setup kernels write every field of each record they append, and
+// zeroing 112-byte records first cost 4% of a 1M-triangle frame (perf, MetalRough, 1 thread).
 
 /// One chunk's set-up triangles, in submission order.
 using SetupRecords = std::vector<SetupTriangle, UnwrittenAllocator<SetupTriangle>>;

@@ -108,7 +108,8 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     }
     // At least one row (masked lanes read row 0), and the spare element.
     const size_t rows = std::max<size_t>(vertices, 1) + 1;
-    g.clipRows.resize(rows);
+    g.clipRows.resize(rows);  // unwritten: the transform writes every vertex's row
+    for (size_t i = vertices; i < rows; ++i) g.clipRows[i] = glm::vec4(0.0f);  // the spares
     g.eyeFromClip = eyeFromClipOf(g.matrices);
     g.posClip.resize(scene.draws.size());
     // The facing table likewise, a part for every draw (shade_data.h triangleBase).

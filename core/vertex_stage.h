@@ -12,6 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "core/camera.h"
+#include "core/frame_memory.h"
 #include "core/inside_view.h"
 #include "core/types.h"
 #include "core/kernels.h"
@@ -69,7 +70,7 @@ struct FrameGeometryFields {
     // (Eye-relative positions and world normals are not here: shading derives the first
     // from the clip rows, eyeFromClip, and turns the object normals of just the triangles
     // it shows, through DrawTransforms::normalToWorldExact; shade_data.h says why.)
-    std::vector<glm::vec4> clipRows;                  // the array behind the spans
+    UnwrittenVector<glm::vec4> clipRows;              // the array behind the spans
     EyeFromClip eyeFromClip;
     // Per triangle of a double-sided draw (else an empty span), a Facing (facing.h); see
     // FacingTable for which are set. One flat array, like the vertex streams: draw d's
@@ -81,8 +82,10 @@ struct FrameGeometryFields {
     std::vector<uint8_t> facingBytes;                 // the array behind the spans
     // Per vertex, for the front end: snapped window position (valid when the outcode has
     // no kOutUnsnappable bit) and the clip outcode (clip.h).
-    std::vector<std::vector<SubpixelXY>> snapped;
-    std::vector<std::vector<uint32_t>> outcode;
+    // Stage 1 writes every element each frame; resizing leaves them unwritten (the first
+    // frame of the 4M height field spent ~40 ms of its transform zeroing them).
+    std::vector<UnwrittenVector<SubpixelXY>> snapped;
+    std::vector<UnwrittenVector<uint32_t>> outcode;
     std::vector<uint32_t> outcodeUnion;             // per draw: the OR of its vertices' outcodes
     std::vector<uint8_t> insideView;                // per draw: its box passed boxInsideView, so
                                                     // stage 1 skipped the outcode tests (all 0)

@@ -151,7 +151,7 @@ TEST(VertexStage, FlatStreamsLayOutEveryDrawAndCopiesOwnTheirArrays) {
     FrameGeometry copy = g;
     FrameGeometry assigned;
     assigned = g;
-    const std::vector<glm::vec4> clipBefore = g.clipRows;
+    const UnwrittenVector<glm::vec4> clipBefore = g.clipRows;
     std::fill(g.clipRows.begin(), g.clipRows.end(), glm::vec4(-1.0f));  // the original changes
     for (const FrameGeometry* c : {&copy, &assigned})
         for (size_t d = 0; d < s.draws.size(); ++d) {
