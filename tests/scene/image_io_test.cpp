@@ -484,25 +484,24 @@ TEST(Exr, BytesDoNotDependOnOpenExrThreadCount) {
 // gradients (what levels compress differently) reads back bit for bit at levels 1 and 9,
 // level 9's file is the smaller, and a level outside 1-9 is refused, naming the file.
 TEST(Exr, ZipLevelTradesSizeNotPixels) {
-    const int w = 256, h = 64;
-    std::vector<float> rgba(size_t(w) * h * 4), z(size_t(w) * h);
-    std::vector<uint32_t> inst(size_t(w) * h), prim(size_t(w) * h);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            const size_t i = size_t(y) * w + size_t(x);
-            for (int c = 0; c < 3; ++c) rgba[4 * i + size_t(c)] = float(x * (c + 1) + y) / 997.0f;
-            rgba[4 * i + 3] = 1.0f;
-            z[i] = 1.0f + float(x + y) / 64.0f;
-            inst[i] = uint32_t(x / 32);
-            prim[i] = uint32_t((y / 2) * 128 + x / 2);
+    TestFrame f;
+    f.width = 256;
+    f.height = 64;
+    const size_t n = size_t(f.width) * size_t(f.height);
+    f.rgba.resize(n * 4);
+    f.z.resize(n);
+    f.instId.resize(n);
+    f.primId.resize(n);
+    for (int y = 0; y < f.height; ++y)
+        for (int x = 0; x < f.width; ++x) {
+            const size_t i = size_t(y) * size_t(f.width) + size_t(x);
+            for (int c = 0; c < 3; ++c) f.rgba[4 * i + size_t(c)] = float(x * (c + 1) + y) / 997.0f;
+            f.rgba[4 * i + 3] = 1.0f;
+            f.z[i] = 1.0f + float(x + y) / 64.0f;
+            f.instId[i] = uint32_t(x / 32);
+            f.primId[i] = uint32_t((y / 2) * 128 + x / 2);
         }
-    ImageLayers l;
-    l.width = w;
-    l.height = h;
-    l.rgba = rgba.data();
-    l.z = z.data();
-    l.instId = inst.data();
-    l.primId = prim.data();
+    ImageLayers l = f.layers(false, false);
     const std::string fast = tempPath("level1.exr"), small = tempPath("level9.exr");
     l.exrZipLevel = 1;
     writeExr(fast, l);
@@ -510,10 +509,10 @@ TEST(Exr, ZipLevelTradesSizeNotPixels) {
     writeExr(small, l);
     for (const std::string& path : {fast, small}) {
         const ExrImage img = readExr(path);
-        EXPECT_EQ(bitsOf(img.rgba), bitsOf(rgba)) << path;
-        EXPECT_EQ(bitsOf(img.z), bitsOf(z)) << path;
-        EXPECT_EQ(img.instId, inst) << path;
-        EXPECT_EQ(img.primId, prim) << path;
+        EXPECT_EQ(bitsOf(img.rgba), bitsOf(f.rgba)) << path;
+        EXPECT_EQ(bitsOf(img.z), bitsOf(f.z)) << path;
+        EXPECT_EQ(img.instId, f.instId) << path;
+        EXPECT_EQ(img.primId, f.primId) << path;
     }
     EXPECT_LT(readBytes(small).size(), readBytes(fast).size());
     for (const int bad : {0, 10}) {
