@@ -28,8 +28,22 @@
 
 namespace tessera {
 
+/// resize() of a vector whose allocator derives from this leaves new elements unwritten
+/// (default-initialised: for aggregates and scalars nothing is stored); other
+/// constructions as std::allocator's.
+struct UnwrittenConstruct {
+    template <class U>
+    void construct(U* p) noexcept {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+};
+
 template <class T>
-struct FrameAllocator {
+struct FrameAllocator : UnwrittenConstruct {
     using value_type = T;
     static constexpr std::align_val_t kAlignment{64};
     FrameAllocator() = default;
@@ -53,14 +67,6 @@ struct FrameAllocator {
     // By size alone, so that deallocate, given the same n, frees with the same alignment.
     static bool huge(size_t n) { return n * sizeof(T) >= 2 * kHugePage; }
     template <class U>
-    void construct(U* p) noexcept {
-        ::new (static_cast<void*>(p)) U;  // default-initialised: for these scalars, unwritten
-    }
-    template <class U, class... Args>
-    void construct(U* p, Args&&... args) {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-    template <class U>
     bool operator==(const FrameAllocator<U>&) const noexcept { return true; }
 };
 
@@ -68,23 +74,15 @@ struct FrameAllocator {
 template <class T>
 using FrameVector = std::vector<T, FrameAllocator<T>>;
 
-/// std::allocator whose resize() leaves new elements unwritten (default-initialised, so
-/// for aggregates and scalars nothing is stored): for arrays whose writer fills every
-/// element it appends or every frame (setup records, stage 1's vertex streams), where a
-/// zeroing pass would be one more write of every byte, on the resizing thread.
+/// std::allocator with UnwrittenConstruct: for arrays whose writer fills every element it
+/// appends or every frame (setup records, stage 1's vertex streams), where a zeroing pass
+/// would be one more write of every byte, on the resizing thread.
 template <class T>
-struct UnwrittenAllocator : std::allocator<T> {
+struct UnwrittenAllocator : std::allocator<T>, UnwrittenConstruct {
     UnwrittenAllocator() = default;
     template <class U>
     UnwrittenAllocator(const UnwrittenAllocator<U>&) noexcept {}
-    template <class U>
-    void construct(U* p) noexcept {
-        ::new (static_cast<void*>(p)) U;
-    }
-    template <class U, class... Args>
-    void construct(U* p, Args&&... args) {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
+    using UnwrittenConstruct::construct;
 };
 
 template <class T>

@@ -130,9 +130,8 @@ void writePngBytes(const std::string& path, int width, int height, const uint8_t
 /// OpenEXR (de)compresses line blocks on its process-wide pool, serially while its count is
 /// 0 (the default); a 1080p frame with all layers writes about 2x faster on 2 cores. With
 /// INCREASING_Y the blocks still land in file order, so the bytes do not depend on the count
-/// (a test checks this). Set once, and only where nobody in the process chose a count:
-/// not setExrThreads, nor the host application through OpenEXR itself.
-/// The first of the two, setExrThreads or the first EXR read or write, decides.
+/// (a test checks this). Set at the first EXR read or write, unless setExrThreads came
+/// first or the host application chose a count through OpenEXR itself.
 std::atomic<bool> gExrThreadsChosen{false};
 
 void useExrThreads() {

@@ -47,8 +47,8 @@ void setExrThreads(int threads);
 /// Any thread; calls on different paths may run concurrently.
 void writeImage(const std::string& path, const ImageLayers& layers);
 
-/// Scanline EXR, ZIP compression at `exrZipLevel` (1-9, else the error names it), data window = display window = (0,0)-(W-1,H-1), increasing
-/// Y. Channels R, G, B, A, Z (FLOAT), instId, primId (UINT); N.X, N.Y, N.Z and albedo.R,
+/// Scanline EXR, ZIP compression at `exrZipLevel` (1-9, else the error names it), data
+/// window = display window = (0,0)-(W-1,H-1), increasing Y. Channels R, G, B, A, Z (FLOAT), instId, primId (UINT); N.X, N.Y, N.Z and albedo.R,
 /// albedo.G, albedo.B (FLOAT) only when `normal` / `albedo` are given. rgba, z, instId and
 /// primId are required. The same layers always give the same bytes (no timestamp is stored).
 void writeExr(const std::string& path, const ImageLayers& layers);
