@@ -554,6 +554,13 @@ TESSERA_FORCEINLINE bool runShowsOnly(const uint32_t* inst, const uint32_t* prim
     }
 }
 
+// The draw of instance `inst`, or null where it has none (never so in a VB the renderer
+// wrote).
+TESSERA_FORCEINLINE const ShadeDraw* drawOf(const ShadeFrame& f, uint32_t inst) {
+    if (inst >= f.instanceCount || f.drawOfInstance[inst] == kNoId) return nullptr;
+    return &f.draws[f.drawOfInstance[inst]];
+}
+
 // Prefetches the index triples of the kCount pixels at inst/prim (VB or scratch entries),
 // once per run of equal primitives, through the first covered lane's draw (a lane of
 // another draw costs a useless fetch, nothing more).
@@ -563,10 +570,11 @@ TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* in
     if (bits == 0) return;
     const int firstLane = __builtin_ctz(bits);
     const uint32_t first = inst[firstLane];
-    if (first >= f.instanceCount || f.drawOfInstance[first] == kNoId) return;
+    const ShadeDraw* d = drawOf(f, first);
+    if (!d) return;
     // Addresses as integers: a lane of another draw may point past the array, which is
     // harmless for a prefetch but not for pointer arithmetic.
-    const uintptr_t indices = reinterpret_cast<uintptr_t>(f.indices + f.draws[f.drawOfInstance[first]].indexBase);
+    const uintptr_t indices = reinterpret_cast<uintptr_t>(f.indices + d->indexBase);
     if (runShowsOnly<kCount>(inst, prim, first, prim[firstLane])) bits = 1u << firstLane;  // one fetch
     uint32_t last = kNoId;
     for (; bits != 0; bits &= bits - 1) {
@@ -577,40 +585,69 @@ TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* in
     }
 }
 
-// The clip and (kNormals, where the draw has them) normal rows of triangle (inst, prim),
-// which must be in range: its index triple is read, not prefetched.
+// The rows a triangle of one draw shades from, as addresses ready for prefetching: its
+// index triples, clip rows, (kNormals, where the draw has them) normal rows and (where the
+// frame has double-sided draws) facing entries, each offset by the draw's bases once.
+struct DrawRows {
+    const uint32_t* indices = nullptr;  // null: no draw (never so in a VB the renderer wrote)
+    const float* clip = nullptr;
+    const float* normal = nullptr;
+    const uint8_t* facing = nullptr;
+    uint32_t triangleCount = 0;
+};
 template <bool kNormals>
-TESSERA_FORCEINLINE void prefetchTriangleRows(const ShadeFrame& f, uint32_t inst, uint32_t prim) {
-    if (inst >= f.instanceCount || f.drawOfInstance[inst] == kNoId) return;
-    const ShadeDraw& d = f.draws[f.drawOfInstance[inst]];
-    if (prim >= d.triangleCount) return;
-    const uint32_t* tri = f.indices + d.indexBase + size_t(prim) * 3;
-    if (f.anyDoubleSided) __builtin_prefetch(f.facing + d.triangleBase + prim);
+TESSERA_FORCEINLINE DrawRows drawRowsOf(const ShadeFrame& f, uint32_t inst) {
+    DrawRows r;
+    const ShadeDraw* d = drawOf(f, inst);
+    if (!d) return r;
+    r.indices = f.indices + d->indexBase;
+    r.clip = f.clip + 4 * size_t(d->vertexBase);
+    if (kNormals && (d->flags & kDrawHasNormals)) r.normal = f.normal + 3 * size_t(d->vertexBase);
+    if (f.anyDoubleSided) r.facing = f.facing + d->triangleBase;
+    r.triangleCount = d->triangleCount;
+    return r;
+}
+
+// Prefetches the rows of triangle `prim` of the draw behind `r`, which must be in range:
+// its index triple is read, not prefetched.
+TESSERA_FORCEINLINE void prefetchTriangleRows(const DrawRows& r, uint32_t prim) {
+    if (prim >= r.triangleCount) return;
+    const uint32_t* tri = r.indices + size_t(prim) * 3;
+    if (r.facing) __builtin_prefetch(r.facing + prim);
     for (int k = 0; k < 3; ++k) {
-        const size_t v = size_t(d.vertexBase) + tri[k];
-        __builtin_prefetch(f.clip + 4 * v);
-        if constexpr (kNormals)
-            if (d.flags & kDrawHasNormals) __builtin_prefetch(f.normal + 3 * v);
+        const size_t v = tri[k];
+        __builtin_prefetch(r.clip + 4 * v);
+        if (r.normal) __builtin_prefetch(r.normal + 3 * v);
     }
 }
 
 // Prefetches the vertex rows of the kCount pixels at inst/prim, whose index triples
 // prefetchIndices fetched a group earlier. Those are real loads, so each lane goes through
 // its own draw, and a lane whose ids are out of range (never so in a VB the renderer
-// wrote) is skipped.
+// wrote) is skipped. A draw's bases are looked up and added once per run of lanes of one
+// instance, not per lane: on a dense mesh, whose lanes are all different triangles of one
+// or two draws, the lookups per lane had made this function a fifth of the shading's
+// instructions; hoisted, the shading kernel runs 6% fewer (callgrind, MetalRough at 1080p,
+// `bench --frames 3 --threads 1`: 304.7M to 286.4M) and raster+shade is 11.0 ms against
+// 12.3 (2 threads, medians of 5 alternating runs of 20 frames).
 template <int kCount, bool kNormals>
 TESSERA_FORCEINLINE void prefetchVertices(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim) {
     uint32_t bits = coveredLanes<kCount>(inst);
     if (bits == 0) return;
     const int firstLane = __builtin_ctz(bits);
     if (runShowsOnly<kCount>(inst, prim, inst[firstLane], prim[firstLane])) bits = 1u << firstLane;  // one fetch
-    uint32_t lastInst = kNoId, lastPrim = kNoId;
+    uint32_t rowsInst = kNoId, lastPrim = kNoId;
+    DrawRows rows;
     for (; bits != 0; bits &= bits - 1) {
         const int l = __builtin_ctz(bits);
-        if (inst[l] == lastInst && prim[l] == lastPrim) continue;
-        lastInst = inst[l];
+        if (inst[l] != rowsInst) {
+            rowsInst = inst[l];
+            rows = drawRowsOf<kNormals>(f, rowsInst);
+        } else if (prim[l] == lastPrim) {
+            continue;
+        }
         lastPrim = prim[l];
-        prefetchTriangleRows<kNormals>(f, lastInst, lastPrim);
+        if (rows.indices) prefetchTriangleRows(rows, lastPrim);
     }
 }
 
