@@ -18,10 +18,12 @@ namespace tessera {
 /// Where pixel (x, y), counted from a bin's first pixel, sits in the bin's tile-major raster
 /// scratch (below) for a bin `tilesX` tiles wide. (The shading kernel, which reads the
 /// scratch, calls this once per row and adds the part per run of a tile row itself,
-/// tileRunIndex: calling this per row group measured 8% slower on Box.)
+/// tileRunIndex: calling this per row group measured 8% slower on Box.) x, y and tilesX are
+/// never negative: in unsigned arithmetic the divisions and remainders are shifts and masks,
+/// where signed ones need sign fix-ups (12 of the 45 instructions a fragment took in raster).
 constexpr int tileMajorIndex(int x, int y, int tilesX) {
-    return ((y / kTileSize) * tilesX + x / kTileSize) * kTileSize * kTileSize + (y % kTileSize) * kTileSize +
-           x % kTileSize;
+    const unsigned ux = unsigned(x), uy = unsigned(y), tile = unsigned(kTileSize);
+    return int(((uy / tile) * unsigned(tilesX) + ux / tile) * tile * tile + (uy % tile) * tile + ux % tile);
 }
 
 /// One bin's raster job. The kernel rasterizes into `scratch` (tile-major: the bin's tiles
