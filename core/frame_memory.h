@@ -23,18 +23,31 @@
 
 #include <cstddef>
 #include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 namespace tessera {
 
-/// resize() of a vector whose allocator derives from this leaves new elements unwritten
-/// (default-initialised: for aggregates and scalars nothing is stored); other
-/// constructions as std::allocator's.
+/// resize() of a vector whose allocator derives from this leaves new elements unwritten;
+/// other constructions as std::allocator's. For a trivially copyable and destructible type
+/// that is an aggregate or trivially default-constructible (an implicit-lifetime type),
+/// nothing is stored at all, default member initialisers included: a byte array begun in
+/// the element's storage implicitly creates the element there (C++20 [intro.object]), with
+/// no code. Default-initialised instead, SetupTriangle's zeros were written for every
+/// survivor the records kernel might keep (the front end sizes a chunk's records for all
+/// of them, then keeps the few that are not fragments): MetalRough's front end took 11.1
+/// against 9.9 ms (2 threads, medians of 5 alternating runs), the zeroing loop 2.4M
+/// instructions a frame (callgrind). Any other type is default-initialised.
 struct UnwrittenConstruct {
     template <class U>
     void construct(U* p) noexcept {
-        ::new (static_cast<void*>(p)) U;
+        if constexpr (std::is_trivially_copyable_v<U> && std::is_trivially_destructible_v<U> &&
+                      (std::is_aggregate_v<U> || std::is_trivially_default_constructible_v<U>)) {
+            ::new (static_cast<void*>(p)) unsigned char[sizeof(U)];
+        } else {
+            ::new (static_cast<void*>(p)) U;
+        }
     }
     template <class U, class... Args>
     void construct(U* p, Args&&... args) {
