@@ -68,8 +68,10 @@ static_assert(std::endian::native == std::endian::little,
 // Sanity caps: they bound memory on hostile input and are far above any real scene.
 constexpr uint64_t kMaxViewlessCount = uint64_t(1) << 24;  // elements of a data-less accessor
 constexpr uint64_t kMaxGeometryBytes = uint64_t(1) << 32;  // decoded vertex + index bytes
-constexpr uint64_t kMaxImageTexels = uint64_t(1) << 28;    // per image: 16384 x 16384, 1 GiB of 8-bit RGBA
-constexpr uint64_t kMaxTotalTexels = uint64_t(1) << 29;    // all images of a scene together (2 GiB)
+// Images by the bytes their texels take once decoded: 4 a texel for 8-bit (kept as bytes),
+// 16 for 16-bit (float RGBA), so a 16-bit image may have a quarter of the texels.
+constexpr uint64_t kMaxImageBytes = uint64_t(1) << 30;       // per image: 16384 x 16384 of 8-bit RGBA
+constexpr uint64_t kMaxTotalImageBytes = uint64_t(1) << 31;  // all images of a scene together
 constexpr uint32_t kMaxInstances = uint32_t(1) << 22;      // instIds per scene
 constexpr uint64_t kMaxReadBytes = uint64_t(1) << 33;      // all files a scene's URIs name
 constexpr size_t kMaxMessageChars = 500;                   // of a LoadError, after the path
@@ -1123,13 +1125,19 @@ private:
         if (!stbi_info_from_memory(bytes, int(size), &width, &height, &channels))
             fail(what + " cannot be decoded: " + stbReason());
         const uint64_t texels = uint64_t(width) * uint64_t(height);
-        if (texels > kMaxImageTexels)
+        // A 16-bit PNG decodes to float texels, four times an 8-bit one's bytes: bounded by
+        // those bytes, a small file of a high deflate ratio cannot ask for 4 GiB.
+        const bool sixteenBit = stbi_is_16_bit_from_memory(bytes, int(size)) != 0;
+        const uint64_t texelBytes = sixteenBit ? sizeof(glm::vec4) : 4;
+        const uint64_t maxTexels = kMaxImageBytes / texelBytes;
+        if (texels > maxTexels)
             fail(what + " is " + std::to_string(width) + " x " + std::to_string(height) +
-                 ", more than the " + std::to_string(kMaxImageTexels) + " texels allowed");
-        totalTexels_ += texels;
-        if (totalTexels_ > kMaxTotalTexels)
-            fail("the scene's images need more than " + std::to_string(kMaxTotalTexels) +
-                 " texels");
+                 (sixteenBit ? " at 16 bits" : "") + ", more than the " + std::to_string(maxTexels) +
+                 " texels allowed" + (sixteenBit ? " for 16-bit images (float RGBA, 16 bytes a texel)" : ""));
+        totalImageBytes_ += texels * texelBytes;
+        if (totalImageBytes_ > kMaxTotalImageBytes)
+            fail("the scene's images need more than " + std::to_string(kMaxTotalImageBytes >> 20) +
+                 " MiB once decoded");
         try {
             gltf::checkEncodedImage(bytes, size);
         } catch (const gltf::FormatError& e) {
@@ -1143,7 +1151,7 @@ private:
         out.srgb = srgb;
         int w = 0, h = 0, c = 0;
         // stb expands grey, grey+alpha and RGB to RGBA (alpha 1) with 4 requested channels.
-        if (stbi_is_16_bit_from_memory(bytes, int(size))) {
+        if (sixteenBit) {
             const std::unique_ptr<stbi_us, void (*)(void*)> data(
                 stbi_load_16_from_memory(bytes, int(size), &w, &h, &c, 4), &stbi_image_free);
             if (!data || w != width || h != height)
@@ -1316,7 +1324,7 @@ private:
     std::map<int, int32_t> materialCache_;              // glTF material -> Scene::materials
     // (encoded bytes, their size, sRGB) -> Scene::images
     std::map<std::tuple<const unsigned char*, size_t, bool>, int32_t> imageCache_;
-    uint64_t geometryBytes_ = 0, totalTexels_ = 0;
+    uint64_t geometryBytes_ = 0, totalImageBytes_ = 0;
     uint32_t skippedPointsLines_ = 0, skippedNoPosition_ = 0;
 };
 

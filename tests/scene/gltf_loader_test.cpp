@@ -967,6 +967,32 @@ TEST_F(GltfLoaderTest, HugeImagesAreRefusedBeforeDecoding) {
     expectLoadError(doc, "is 20000 x 20000, more than the 268435456 texels allowed");
 }
 
+// A 16-bit image decodes to float RGBA, 16 bytes a texel against an 8-bit one's 4: the
+// limit is its decoded bytes, so it may claim a quarter of the texels. 9000 x 9000 is
+// under the 8-bit limit and over the 16-bit one (81M texels, 1.2 GiB as floats).
+TEST_F(GltfLoaderTest, SixteenBitImagesAreBoundedByTheirDecodedBytes) {
+    const auto claiming = [](int bitDepth, int side) {
+        std::vector<uint8_t> png = makePng(1, 1, 0, bitDepth, {0});
+        for (size_t at : {size_t(16), size_t(20)}) {
+            png[at + 2] = uint8_t(side >> 8);
+            png[at + 3] = uint8_t(side & 255);
+        }
+        json doc =
+            texturedTriangle({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}).gltf();
+        doc["images"][0] = {{"uri", "data:image/png;base64," + base64(png)}};
+        return doc;
+    };
+    expectLoadError(claiming(16, 9000),
+                    "is 9000 x 9000 at 16 bits, more than the 67108864 texels allowed for 16-bit images");
+    // The same claim at 8 bits passes the limit and fails later, on its bytes.
+    try {
+        loadGltf(write("eight.gltf", claiming(8, 9000)));
+        ADD_FAILURE() << "an 8-bit PNG claiming 9000 x 9000 over one texel's bytes loaded";
+    } catch (const LoadError& e) {
+        EXPECT_EQ(std::string(e.what()).find("texels allowed"), std::string::npos) << e.what();
+    }
+}
+
 // stb_image allocates what an image's headers claim before it reads the data; the loader
 // bounds that by the bytes themselves (scene/gltf_validate.h, checkEncodedImage). Each
 // case below allocated 2-4 GiB before the check (the first is a CI fuzzing finding).
