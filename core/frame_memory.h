@@ -34,11 +34,9 @@ namespace tessera {
 /// that is an aggregate or trivially default-constructible (an implicit-lifetime type),
 /// nothing is stored at all, default member initialisers included: a byte array begun in
 /// the element's storage implicitly creates the element there (C++20 [intro.object]), with
-/// no code. Default-initialised instead, SetupTriangle's zeros were written for every
-/// survivor the records kernel might keep (the front end sizes a chunk's records for all
-/// of them, then keeps the few that are not fragments): MetalRough's front end took 11.1
-/// against 9.9 ms (2 threads, medians of 5 alternating runs), the zeroing loop 2.4M
-/// instructions a frame (callgrind). Any other type is default-initialised.
+/// no code. (Default-initialised, SetupTriangle's zeros were written for every survivor of
+/// a front-end batch, most of which become fragments: MetalRough's front end 11.1 against
+/// 9.9 ms.) Any other type is default-initialised.
 struct UnwrittenConstruct {
     template <class U>
     void construct(U* p) noexcept {

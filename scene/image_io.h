@@ -48,9 +48,10 @@ void setExrThreads(int threads);
 void writeImage(const std::string& path, const ImageLayers& layers);
 
 /// Scanline EXR, ZIP compression at `exrZipLevel` (1-9, else the error names it), data
-/// window = display window = (0,0)-(W-1,H-1), increasing Y. Channels R, G, B, A, Z (FLOAT), instId, primId (UINT); N.X, N.Y, N.Z and albedo.R,
-/// albedo.G, albedo.B (FLOAT) only when `normal` / `albedo` are given. rgba, z, instId and
-/// primId are required. The same layers always give the same bytes (no timestamp is stored).
+/// window = display window = (0,0)-(W-1,H-1), increasing Y. Channels R, G, B, A, Z (FLOAT),
+/// instId, primId (UINT); N.X, N.Y, N.Z and albedo.R, albedo.G, albedo.B (FLOAT) only when
+/// `normal` / `albedo` are given. rgba, z, instId and primId are required. The same layers
+/// always give the same bytes (no timestamp is stored).
 void writeExr(const std::string& path, const ImageLayers& layers);
 
 /// 8-bit RGB PNG of `rgba` (alpha is dropped, as in the PPM), each channel encodeSrgb8.

@@ -953,40 +953,33 @@ TEST_F(GltfLoaderTest, TexCoordAboveOneIsDrawnUntexturedWithOneWarning) {
     EXPECT_NE(s.warnings[0].find("TEXCOORD_2"), std::string::npos) << s.warnings[0];
 }
 
-TEST_F(GltfLoaderTest, HugeImagesAreRefusedBeforeDecoding) {
-    // A grey PNG whose header claims 20000 x 20000 texels (more than 2^28, fewer than the
-    // 2^30 bytes stb_image itself refuses) but holds one.
-    std::vector<uint8_t> png = makePng(1, 1, 0, 8, {0});
-    for (size_t at : {size_t(16), size_t(20)}) {
-        png[at + 2] = uint8_t(20000 >> 8);
-        png[at + 3] = uint8_t(20000 & 255);
+// A textured triangle whose base-colour image is a grey PNG of `bitDepth` bits that holds
+// one texel but whose header claims side x side (side below 65536).
+json triangleWithImageClaiming(int bitDepth, int side) {
+    std::vector<uint8_t> png = makePng(1, 1, 0, bitDepth, {0});
+    for (size_t at : {size_t(16), size_t(20)}) {  // IHDR's width and height, big-endian
+        png[at + 2] = uint8_t(side >> 8);
+        png[at + 3] = uint8_t(side & 255);
     }
-    json doc =
-        texturedTriangle({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}).gltf();
+    json doc = texturedTriangle({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}).gltf();
     doc["images"][0] = {{"uri", "data:image/png;base64," + base64(png)}};
-    expectLoadError(doc, "is 20000 x 20000, more than the 268435456 texels allowed");
+    return doc;
+}
+
+TEST_F(GltfLoaderTest, HugeImagesAreRefusedBeforeDecoding) {
+    // 20000 x 20000 texels: more than 2^28, fewer than the 2^30 bytes stb_image itself refuses.
+    expectLoadError(triangleWithImageClaiming(8, 20000), "is 20000 x 20000, more than the 268435456 texels allowed");
 }
 
 // A 16-bit image decodes to float RGBA, 16 bytes a texel against an 8-bit one's 4: the
 // limit is its decoded bytes, so it may claim a quarter of the texels. 9000 x 9000 is
 // under the 8-bit limit and over the 16-bit one (81M texels, 1.2 GiB as floats).
 TEST_F(GltfLoaderTest, SixteenBitImagesAreBoundedByTheirDecodedBytes) {
-    const auto claiming = [](int bitDepth, int side) {
-        std::vector<uint8_t> png = makePng(1, 1, 0, bitDepth, {0});
-        for (size_t at : {size_t(16), size_t(20)}) {
-            png[at + 2] = uint8_t(side >> 8);
-            png[at + 3] = uint8_t(side & 255);
-        }
-        json doc =
-            texturedTriangle({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}).gltf();
-        doc["images"][0] = {{"uri", "data:image/png;base64," + base64(png)}};
-        return doc;
-    };
-    expectLoadError(claiming(16, 9000),
+    expectLoadError(triangleWithImageClaiming(16, 9000),
                     "is 9000 x 9000 at 16 bits, more than the 67108864 texels allowed for 16-bit images");
     // The same claim at 8 bits passes the limit and fails later, on its bytes.
     try {
-        loadGltf(write("eight.gltf", claiming(8, 9000)));
+        loadGltf(write("eight.gltf", triangleWithImageClaiming(8, 9000)));
         ADD_FAILURE() << "an 8-bit PNG claiming 9000 x 9000 over one texel's bytes loaded";
     } catch (const LoadError& e) {
         EXPECT_EQ(std::string(e.what()).find("texels allowed"), std::string::npos) << e.what();
