@@ -103,8 +103,10 @@ TESSERA_FORCEINLINE vmaskx farEdgeMayCrossView(vintx a, vintx b) {
 // and are not reported). The rules and their order are the scalar front end's.
 // kCandidates: job.candidates is set. A copy each, so that the single-sided draws' groups pay
 // nothing for the candidates (callgrind, the dragon: 2% more of this kernel's instructions
-// with the tests in every group).
-template <bool kCandidates>
+// with the tests in every group). kOutcodes: !job.noOutcodes. A draw wholly inside the view
+// volume (MetalRough's spheres, the dragon, the bunny) has no outcode to read, and its copy
+// none of the rejects and clip tests that only outcodes can set.
+template <bool kCandidates, bool kOutcodes>
 void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) {
     const vmaskx valid = vintx(step) < vintx(int32_t(count));
     // The indices are contiguous: plain loads and shuffles, not three gathers (gathers are
@@ -126,21 +128,23 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     }
     const int32_t* outcodes = reinterpret_cast<const int32_t*>(job.outcode);
     const int32_t* xy = &job.snapped->x;
-    vintx o[3], x[3], y[3];
-    for (int k = 0; k < 3; ++k) {
-        o[k] = job.noOutcodes ? vintx(zero) : gather(outcodes, v[k]);
+    vintx x[3], y[3];
+    for (int k = 0; k < 3; ++k)
         gatherPairs(xy, v[k], x[k], y[k]);  // (0, 0) where the vertex is unsnappable: unused
-    }
 
     // Stage 2's rejects that need no setup: a repeated vertex, all three vertices beyond
     // one frustum plane, an edge beyond the exactness limit that may cross the view.
     const vmaskx repeated = (v[0] == v[1]) | (v[1] == v[2]) | (v[0] == v[2]);
-    const vmaskx outside = anyBit(o[0] & o[1] & o[2], kRejectMask);
-    const vmaskx refused = farEdgeMayCrossView(o[0], o[1]) | farEdgeMayCrossView(o[1], o[2]) |
-                           farEdgeMayCrossView(o[2], o[0]);
-    const vintx anyOut = o[0] | o[1] | o[2];
-    const vmaskx unsnappable = anyBit(anyOut, kOutUnsnappable);
-    const vmaskx clip = anyBit(anyOut, kClipMask);
+    vmaskx outside(false), refused(false), unsnappable(false), clip(false);
+    if constexpr (kOutcodes) {
+        vintx o[3];
+        for (int k = 0; k < 3; ++k) o[k] = gather(outcodes, v[k]);
+        outside = anyBit(o[0] & o[1] & o[2], kRejectMask);
+        refused = farEdgeMayCrossView(o[0], o[1]) | farEdgeMayCrossView(o[1], o[2]) | farEdgeMayCrossView(o[2], o[0]);
+        const vintx anyOut = o[0] | o[1] | o[2];
+        unsnappable = anyBit(anyOut, kOutUnsnappable);
+        clip = anyBit(anyOut, kClipMask);
+    }
 
     const vintx minX = min3(x[0], x[1], x[2]), maxX = max3(x[0], x[1], x[2]);
     const vintx minY = min3(y[0], y[1], y[2]), maxY = max3(y[0], y[1], y[2]);
@@ -253,16 +257,20 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     r.noCentre += uint32_t(popcount(valid & walk & ~covered));
 }
 
+template <bool kCandidates, bool kOutcodes>
+void classifyGroups(const SetupClassifyJob& job) {
+    for (uint32_t done = 0; done < job.count; done += uint32_t(kLanes))
+        classifyGroup<kCandidates, kOutcodes>(job, job.first + done, job.count - done);
+}
+
 }  // namespace
 
 void classifySetup(const SetupClassifyJob& job) {
     *job.result = SetupClassifyResult{};
     if (job.candidates) {
-        for (uint32_t done = 0; done < job.count; done += uint32_t(kLanes))
-            classifyGroup<true>(job, job.first + done, job.count - done);
+        job.noOutcodes ? classifyGroups<true, false>(job) : classifyGroups<true, true>(job);
     } else {
-        for (uint32_t done = 0; done < job.count; done += uint32_t(kLanes))
-            classifyGroup<false>(job, job.first + done, job.count - done);
+        job.noOutcodes ? classifyGroups<false, false>(job) : classifyGroups<false, true>(job);
     }
 }
 

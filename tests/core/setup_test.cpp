@@ -178,39 +178,63 @@ TEST(SetupClassify, EveryIsaDecidesExactlyAsTheScalarFrontEnd) {
 }
 
 // A draw wholly inside the view volume (every outcode 0) lets the classifier skip reading
-// outcodes: the same survivors and counts as reading the zeros.
+// outcodes (its own copy of the kernel): the same survivors, candidates, facing and counts
+// as reading the zeros, single-sided and double-sided with candidates.
 TEST(SetupClassify, NoOutcodesDecidesAsReadingZeroOutcodes) {
     constexpr size_t kTriangles = 50000;
     const std::vector<SubpixelXY> snapped = randomVertices(4242, kTriangles);
     const std::vector<uint32_t> zeros(snapped.size(), 0);
+    std::vector<float> depth(snapped.size() * 4);
+    for (size_t i = 0; i < depth.size(); ++i) depth[i] = float(i % 977) * 0.25f;
     std::vector<uint32_t> indices(kTriangles * 3);
     for (size_t i = 0; i < indices.size(); ++i) indices[i] = uint32_t(i);
-    for (Isa isa : supportedIsas()) {
-        std::vector<uint32_t> survivors[2];
-        SetupClassifyResult results[2];
-        for (int skip = 0; skip < 2; ++skip) {
-            SetupClassifyJob job;
-            job.indices = indices.data();
-            job.first = 0;
-            job.count = uint32_t(kTriangles);
-            job.outcode = skip ? nullptr : zeros.data();
-            job.noOutcodes = skip == 1;
-            job.snapped = snapped.data();
-            job.width = kWidth;
-            job.height = kHeight;
-            job.mirrored = false;
-            job.cullBackFaces = true;
-            survivors[skip].assign(kTriangles + 16, 0);
-            job.survivor = survivors[skip].data();
-            job.result = &results[skip];
-            selectKernels(isa).classifySetup(job);
-            survivors[skip].resize(results[skip].survivors);
+    for (Isa isa : supportedIsas())
+        for (const bool doubleSided : {false, true}) {
+            std::vector<uint32_t> survivors[2];
+            std::vector<BackFaceCandidate> candidates[2];
+            std::vector<uint8_t> facing[2];
+            SetupClassifyResult results[2];
+            for (int skip = 0; skip < 2; ++skip) {
+                SetupClassifyJob job;
+                job.indices = indices.data();
+                job.first = 0;
+                job.count = uint32_t(kTriangles);
+                job.outcode = skip ? nullptr : zeros.data();
+                job.noOutcodes = skip == 1;
+                job.snapped = snapped.data();
+                job.width = kWidth;
+                job.height = kHeight;
+                job.mirrored = false;
+                job.cullBackFaces = !doubleSided;
+                survivors[skip].assign(kTriangles + 16, 0);
+                job.survivor = survivors[skip].data();
+                facing[skip].assign(kTriangles, 0xff);
+                job.facing = facing[skip].data();
+                if (doubleSided) {
+                    candidates[skip].assign(kTriangles, BackFaceCandidate{});
+                    job.candidates = candidates[skip].data();
+                    job.candidateDepth = depth.data() + 3;
+                    job.binShift = 6;
+                }
+                job.result = &results[skip];
+                selectKernels(isa).classifySetup(job);
+                survivors[skip].resize(results[skip].survivors);
+                candidates[skip].resize(results[skip].candidates);
+            }
+            const std::string what = std::string(isaName(isa)) + (doubleSided ? " double-sided" : " single-sided");
+            EXPECT_GT(results[0].survivors, 1000u) << what;
+            EXPECT_EQ(survivors[0], survivors[1]) << what;
+            EXPECT_EQ(facing[0], facing[1]) << what;
+            EXPECT_EQ(results[0].culledBack, results[1].culledBack) << what;
+            EXPECT_EQ(results[0].noCentre, results[1].noCentre) << what;
+            ASSERT_EQ(candidates[0].size(), candidates[1].size()) << what;
+            if (doubleSided) {
+                EXPECT_GT(candidates[0].size(), 1000u) << what;
+            }
+            for (size_t i = 0; i < candidates[0].size(); ++i)
+                EXPECT_EQ(std::memcmp(&candidates[0][i], &candidates[1][i], sizeof(BackFaceCandidate)), 0)
+                    << what << " candidate " << i;
         }
-        EXPECT_GT(results[0].survivors, 1000u) << isaName(isa);
-        EXPECT_EQ(survivors[0], survivors[1]) << isaName(isa);
-        EXPECT_EQ(results[0].culledBack, results[1].culledBack) << isaName(isa);
-        EXPECT_EQ(results[0].noCentre, results[1].noCentre) << isaName(isa);
-    }
 }
 
 }  // namespace
