@@ -9,7 +9,10 @@
 // lanes (a vertex to clip or not snappable, an edge span of 128 px or more) is left to the
 // scalar path, so no decision ever differs from the scalar front end's. Called
 // by the front end on a batch of its chunk, any worker thread.
+#include <bit>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "core/clip.h"
 #include "core/facing.h"
@@ -212,11 +215,15 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
         candidateBits = movemask(back & walk & covered & oneBin) & keepBits;
     }
     if (candidateBits) {
-        alignas(64) int32_t boxLanes[4][kLanes], vertex[3][kLanes];
-        store(boxLanes[0], bx0);
-        store(boxLanes[1], by0);
-        store(boxLanes[2], bx1 - bx0);
-        store(boxLanes[3], by1 - by0);
+        // Each record's last two words as BackFaceCandidate lays them out (little-endian):
+        // x0 | y0 << 16, and width | height << 8 with the unused half zero (a small box's
+        // sides are at most kSmallBoxPixels). Stored as four words, not field by field.
+        static_assert(offsetof(BackFaceCandidate, x0) == 8 && offsetof(BackFaceCandidate, y0) == 10 &&
+                      offsetof(BackFaceCandidate, width) == 12 && offsetof(BackFaceCandidate, height) == 13 &&
+                      offsetof(BackFaceCandidate, unused) == 14 && kSmallBoxPixels < 256);
+        alignas(64) int32_t boxWords[2][kLanes], vertex[3][kLanes];
+        store(boxWords[0], bx0 | (by0 << 16));
+        store(boxWords[1], (bx1 - bx0) | ((by1 - by0) << 8));
         for (int k = 0; k < 3; ++k) store(vertex[k], v[k]);
         // The least w (or z) read here, where the triangle's indices are at hand: in raster,
         // long after, these rows were cache misses, the test's largest cost (MetalRough).
@@ -230,26 +237,32 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
             const float d0 = depth[4 * size_t(uint32_t(vertex[0][l]))], d1 = depth[4 * size_t(uint32_t(vertex[1][l]))],
                         d2 = depth[4 * size_t(uint32_t(vertex[2][l]))];
             const float nearest = d0 < d1 ? (d0 < d2 ? d0 : d2) : (d1 < d2 ? d1 : d2);
-            job.candidates[r.candidates++] = {position, nearest, uint16_t(boxLanes[0][l]),
-                                              uint16_t(boxLanes[1][l]), uint8_t(boxLanes[2][l]),
-                                              uint8_t(boxLanes[3][l]), uint16_t(0)};
+            const uint32_t record[4] = {position, std::bit_cast<uint32_t>(nearest), uint32_t(boxWords[0][l]),
+                                        uint32_t(boxWords[1][l])};
+            std::memcpy(&job.candidates[r.candidates++], record, sizeof(record));
             if (job.facing) job.facing[job.primIds ? job.primIds[position] : position] = uint8_t(Facing::Back);
         }
     }
-    for (uint32_t bits = keepBits & ~candidateBits; bits != 0; bits &= bits - 1) {
-        const int l = __builtin_ctz(bits);
-        const bool toScalarPath = (scalarBits >> l) & 1u;
-        job.survivor[r.survivors++] = (first + uint32_t(l)) | (toScalarPath ? kSurvivorScalar : 0u);
-        if (job.facing && !toScalarPath) {
+    // The survivors left-packed in lane order (room for kLanes past the count: kernels.h).
+    const uint32_t survivorBits = keepBits & ~candidateBits;
+    if (survivorBits) {
+        const vintx entry = (vintx(int32_t(first)) + vintx(step)) |
+                            select(toScalar, vintx(int32_t(kSurvivorScalar)), vintx(zero));
+        r.survivors += uint32_t(compressStore(reinterpret_cast<int32_t*>(job.survivor + r.survivors), entry,
+                                              vmaskx::fromBits(survivorBits)));
+    }
+    if (job.facing) {
+        for (uint32_t bits = survivorBits & ~scalarBits; bits != 0; bits &= bits - 1) {
+            const int l = __builtin_ctz(bits);
             const uint32_t position = first + uint32_t(l);
             job.facing[job.primIds ? job.primIds[position] : position] =
                 uint8_t((backBits >> l) & 1u ? Facing::Back : Facing::Front);
         }
     }
-    if (job.clip && (keepBits & ~candidateBits)) {  // the records kernel's clip rows (kernels.h)
+    if (job.clip && survivorBits) {  // the records kernel's clip rows (kernels.h)
         alignas(64) int32_t vertex[3][kLanes];
         for (int k = 0; k < 3; ++k) store(vertex[k], v[k]);
-        for (uint32_t bits = keepBits & ~candidateBits; bits != 0; bits &= bits - 1) {
+        for (uint32_t bits = survivorBits; bits != 0; bits &= bits - 1) {
             const int l = __builtin_ctz(bits);
             for (int k = 0; k < 3; ++k) __builtin_prefetch(job.clip + 4 * size_t(uint32_t(vertex[k][l])));
         }

@@ -6,6 +6,7 @@
 
 #include <immintrin.h>
 
+#include <array>
 #include <cstdint>
 #include <ostream>
 
@@ -81,6 +82,28 @@ TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint8 idx, vint8& firs
     const __m256 b = _mm256_insertf128_ps(_mm256_castps128_ps256(pairs(2, 3)), pairs(6, 7), 1);  // x2 y2 x3 y3 | x6 ..
     first.v = _mm256_castps_si256(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0)));
     second.v = _mm256_castps_si256(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
+}
+
+namespace detail {
+/// For each 8-bit lane mask, the numbers of its set lanes in order, a byte each (0 after).
+inline constexpr auto kCompressLanes8 = [] {
+    std::array<uint64_t, 256> table{};
+    for (uint32_t bits = 0; bits < 256; ++bits) {
+        int n = 0;
+        for (uint32_t lane = 0; lane < 8; ++lane)
+            if ((bits >> lane) & 1u) table[bits] |= uint64_t(lane) << (8 * n++);
+    }
+    return table;
+}();
+}  // namespace detail
+
+/// Left-packs the lanes of `v` set in `m` to p[0 .. popcount(m)) (vint_n.h compressStore):
+/// one permute by a table row and one store of all 8 lanes (room for 8 at p).
+TESSERA_FORCEINLINE int compressStore(int32_t* p, vint8 v, vmask8 m) {
+    const uint32_t bits = movemask(m);
+    const __m256i lanes = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(int64_t(detail::kCompressLanes8[bits])));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), _mm256_permutevar8x32_epi32(v.v, lanes));
+    return __builtin_popcount(bits);
 }
 
 TESSERA_FORCEINLINE vint8 operator+(vint8 a, vint8 b) { return _mm256_add_epi32(a.v, b.v); }

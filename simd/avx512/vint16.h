@@ -84,6 +84,14 @@ TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint16 idx, vint16& fi
     second.v = _mm512_castps_si512(_mm512_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
 }
 
+/// Left-packs the lanes of `v` set in `m` to p[0 .. popcount(m)) (vint_n.h compressStore):
+/// vpcompressd into a register, then one store of all 16 lanes (room for 16 at p). Not the
+/// compressing store itself, which is microcoded and slow on AMD Zen 4.
+TESSERA_FORCEINLINE int compressStore(int32_t* p, vint16 v, vmask16 m) {
+    _mm512_storeu_si512(p, _mm512_maskz_compress_epi32(m.v, v.v));
+    return __builtin_popcount(movemask(m));
+}
+
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vint16 operator+(vint16 a, vint16 b) { return _mm512_add_epi32(a.v, b.v); }
 TESSERA_FORCEINLINE vint16 operator-(vint16 a, vint16 b) { return _mm512_sub_epi32(a.v, b.v); }

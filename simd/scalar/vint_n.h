@@ -168,5 +168,16 @@ TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint_n<N> idx, vint_n<
     }
 }
 
+/// Left-packs: the lanes of `v` set in `m`, in lane order, to p[0 .. popcount(m)), and
+/// returns that count. The SIMD forms store a whole vector (past the count, unspecified
+/// values), so p must have room for kLanes elements whatever the count.
+template <int N>
+TESSERA_FORCEINLINE int compressStore(int32_t* p, vint_n<N> v, vmask_n<N> m) {
+    int n = 0;
+    for (int i = 0; i < N; ++i)
+        if (m.v[i]) p[n++] = v.v[i];
+    return n;
+}
+
 }  // namespace TESSERA_ISA_NS
 }  // namespace tessera::simd

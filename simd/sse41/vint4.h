@@ -6,6 +6,7 @@
 
 #include <immintrin.h>
 
+#include <array>
 #include <cstdint>
 #include <ostream>
 
@@ -82,6 +83,31 @@ TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint4 idx, vint4& firs
     const __m128i lo = _mm_unpacklo_epi64(p0, p1), hi = _mm_unpacklo_epi64(p2, p3);  // x0 y0 x1 y1, x2 y2 x3 y3
     first.v = _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(lo), _mm_castsi128_ps(hi), _MM_SHUFFLE(2, 0, 2, 0)));
     second.v = _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(lo), _mm_castsi128_ps(hi), _MM_SHUFFLE(3, 1, 3, 1)));
+}
+
+namespace detail {
+/// For each 4-bit lane mask, the byte shuffle that moves its set lanes to the front in order.
+inline constexpr auto kCompressShuffle4 = [] {
+    std::array<std::array<uint8_t, 16>, 16> table{};
+    for (uint32_t bits = 0; bits < 16; ++bits) {
+        int n = 0;
+        for (uint32_t lane = 0; lane < 4; ++lane)
+            if ((bits >> lane) & 1u) {
+                for (int b = 0; b < 4; ++b) table[bits][size_t(4 * n + b)] = uint8_t(4 * lane + uint32_t(b));
+                ++n;
+            }
+    }
+    return table;
+}();
+}  // namespace detail
+
+/// Left-packs the lanes of `v` set in `m` to p[0 .. popcount(m)) (vint_n.h compressStore):
+/// one byte shuffle by a table row and one store of all 4 lanes (room for 4 at p).
+TESSERA_FORCEINLINE int compressStore(int32_t* p, vint4 v, vmask4 m) {
+    const uint32_t bits = movemask(m);
+    const __m128i shuffle = _mm_loadu_si128(reinterpret_cast<const __m128i*>(detail::kCompressShuffle4[bits].data()));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm_shuffle_epi8(v.v, shuffle));
+    return __builtin_popcount(bits);
 }
 
 // --- Arithmetic ---

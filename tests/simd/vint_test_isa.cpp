@@ -69,6 +69,36 @@ TESSERA_ISA_TEST(VInt, GatherPairs) {
     }
 }
 
+TESSERA_ISA_TEST(VInt, CompressStore) {
+    // The set lanes in order and their count, the same as the scalar loop's; nothing
+    // written before p, and nothing past p + kLanes.
+    expectSameAsScalar("compressStore", [](auto t, size_t i) {
+        std::array<int32_t, kLanes + 2> buffer;
+        buffer.fill(-7);
+        const int n = compressStore(buffer.data() + 1, t.ia(i), t.ma(i));
+        EXPECT_EQ(buffer.front(), -7);
+        EXPECT_EQ(buffer.back(), -7);
+        std::array<int32_t, kLanes + 1> packed;
+        packed.fill(-7);
+        for (int l = 0; l < n; ++l) packed[size_t(l)] = buffer[size_t(l) + 1];
+        packed[kLanes] = n;
+        return packed;
+    });
+    // Every mask of the low lanes, against the definition.
+    alignas(64) int32_t values[kLanes];
+    for (int l = 0; l < kLanes; ++l) values[l] = 100 + l;
+    for (uint32_t bits = 0; bits < (1u << (kLanes < 8 ? kLanes : 8)); ++bits) {
+        int32_t out[kLanes];
+        const int n = compressStore(out, vintx::load(values), vmaskx::fromBits(bits));
+        ASSERT_EQ(n, __builtin_popcount(bits)) << bits;
+        int k = 0;
+        for (int l = 0; l < kLanes; ++l)
+            if ((bits >> l) & 1u) {
+                ASSERT_EQ(out[k++], 100 + l) << "mask " << bits << " lane " << l;
+            }
+    }
+}
+
 TESSERA_ISA_TEST(VInt, Arithmetic) {
     expectSameAsScalar("a + b", [](auto t, size_t i) { return t.ia(i) + t.ib(i); });
     expectSameAsScalar("a - b", [](auto t, size_t i) { return t.ia(i) - t.ib(i); });
