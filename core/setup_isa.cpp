@@ -129,7 +129,6 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
         }
         for (int k = 0; k < 3; ++k) v[k] = vintx::load(index[k]);
     }
-    const int32_t* outcodes = reinterpret_cast<const int32_t*>(job.outcode);
     const int32_t* xy = &job.snapped->x;
     vintx x[3], y[3];
     for (int k = 0; k < 3; ++k)
@@ -140,6 +139,7 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     const vmaskx repeated = (v[0] == v[1]) | (v[1] == v[2]) | (v[0] == v[2]);
     vmaskx outside(false), refused(false), unsnappable(false), clip(false);
     if constexpr (kOutcodes) {
+        const int32_t* outcodes = reinterpret_cast<const int32_t*>(job.outcode);
         vintx o[3];
         for (int k = 0; k < 3; ++k) o[k] = gather(outcodes, v[k]);
         outside = anyBit(o[0] & o[1] & o[2], kRejectMask);
@@ -243,7 +243,8 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
             if (job.facing) job.facing[job.primIds ? job.primIds[position] : position] = uint8_t(Facing::Back);
         }
     }
-    // The survivors left-packed in lane order (room for kLanes past the count: kernels.h).
+    // The survivors left-packed in lane order. compressStore writes a whole vector: at most
+    // `count` rounded up to kLanes entries in all, within the room kernels.h asks for.
     const uint32_t survivorBits = keepBits & ~candidateBits;
     if (survivorBits) {
         const vintx entry = (vintx(int32_t(first)) + vintx(step)) |
