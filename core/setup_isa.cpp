@@ -214,6 +214,12 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
         const vmaskx oneBin = ((bx0 >> s) == ((bx1 - vintx(1)) >> s)) & ((by0 >> s) == ((by1 - vintx(1)) >> s));
         candidateBits = movemask(back & walk & covered & oneBin) & keepBits;
     }
+    const uint32_t survivorBits = keepBits & ~candidateBits;
+    // The lanes' vertex numbers, for the candidates' depth reads and the survivors' clip-row
+    // prefetches below: stored once, where either needs them.
+    alignas(64) int32_t vertex[3][kLanes];
+    if (candidateBits || (job.clip && survivorBits))
+        for (int k = 0; k < 3; ++k) store(vertex[k], v[k]);
     if (candidateBits) {
         // Each record's last two words as BackFaceCandidate lays them out (little-endian):
         // x0 | y0 << 16, and width | height << 8 with the unused half zero (a small box's
@@ -221,10 +227,9 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
         static_assert(offsetof(BackFaceCandidate, x0) == 8 && offsetof(BackFaceCandidate, y0) == 10 &&
                       offsetof(BackFaceCandidate, width) == 12 && offsetof(BackFaceCandidate, height) == 13 &&
                       offsetof(BackFaceCandidate, unused) == 14 && kSmallBoxPixels < 256);
-        alignas(64) int32_t boxWords[2][kLanes], vertex[3][kLanes];
+        alignas(64) int32_t boxWords[2][kLanes];
         store(boxWords[0], bx0 | (by0 << 16));
         store(boxWords[1], (bx1 - bx0) | ((by1 - by0) << 8));
-        for (int k = 0; k < 3; ++k) store(vertex[k], v[k]);
         // The least w (or z) read here, where the triangle's indices are at hand: in raster,
         // long after, these rows were cache misses, the test's largest cost (MetalRough).
         // By the candidates' own loads, not three gathers over every lane: the same time on
@@ -245,7 +250,6 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
     }
     // The survivors left-packed in lane order. compressStore writes a whole vector: at most
     // `count` rounded up to kLanes entries in all, within the room kernels.h asks for.
-    const uint32_t survivorBits = keepBits & ~candidateBits;
     if (survivorBits) {
         const vintx entry = (vintx(int32_t(first)) + vintx(step)) |
                             select(toScalar, vintx(int32_t(kSurvivorScalar)), vintx(zero));
@@ -260,9 +264,7 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
                 uint8_t((backBits >> l) & 1u ? Facing::Back : Facing::Front);
         }
     }
-    if (job.clip && survivorBits) {  // the records kernel's clip rows (kernels.h)
-        alignas(64) int32_t vertex[3][kLanes];
-        for (int k = 0; k < 3; ++k) store(vertex[k], v[k]);
+    if (job.clip) {  // the records kernel's clip rows (kernels.h)
         for (uint32_t bits = survivorBits; bits != 0; bits &= bits - 1) {
             const int l = __builtin_ctz(bits);
             for (int k = 0; k < 3; ++k) __builtin_prefetch(job.clip + 4 * size_t(uint32_t(vertex[k][l])));
