@@ -37,6 +37,13 @@ enum ShadeDrawFlags : uint32_t {
     // interpolates M n and normalises once, the same direction as normalising each vertex
     // first (to rounding); their rows are stored unscaled. Real assets' normals are unit.
     kDrawUnitNormals = 32,
+    // kDrawUnitNormals, and the normal matrix is a positive power of two times the identity
+    // (a node with no rotation and a scale of 1 or a power of two: MetalRough's spheres, the
+    // Stanford scans): shading uses the object normals as stored. Once normalised they give
+    // the turned ones' bits, to the sign of a zero component (kernels_test
+    // ObjectNormalsShadeAsTheTurnedOnes); under another uniform scale the turn rounds, and
+    // is kept.
+    kDrawObjectNormals = 64,
 };
 
 /// The contract's material mapping with base colour factored out, so that COLOR_0 (c)

@@ -90,6 +90,16 @@ bool similarity(const glm::dmat3& m) {
     return true;
 }
 
+// Whether the column-major 3x3 m, scaled by scaleToUnitRange, is 0.5 I exactly: the exact
+// matrix a positive power of two times I, whose turn only scales a normal exactly. (3 I
+// would scale to 0.75 I and round.)
+bool halfIdentity(const float m[9]) {
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r)
+            if (m[3 * c + r] != (c == r ? 0.5f : 0.0f)) return false;
+    return true;
+}
+
 }  // namespace
 
 void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise,
@@ -134,8 +144,11 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
             data.unitNormals[d] = allUnit(scene.primitives[scene.draws[d].primitive].normals);
         });
     }
-    for (size_t d = 0; d < drawCount; ++d)
-        if (data.unitNormals[d] && similarity(g.draws[d].normalToWorldExact)) data.draws[d].flags |= kDrawUnitNormals;
+    for (size_t d = 0; d < drawCount; ++d) {
+        if (!data.unitNormals[d] || !similarity(g.draws[d].normalToWorldExact)) continue;
+        data.draws[d].flags |= kDrawUnitNormals;
+        if (halfIdentity(data.draws[d].normalToWorld)) data.draws[d].flags |= kDrawObjectNormals;
+    }
     // Streams no draw uses stay one row long (masked lanes gather row 0).
     if (copyStatic) {
         data.color.assign(anyColors ? 4 * std::max<size_t>(vertices, 1) : 4, 1.0f);

@@ -170,7 +170,6 @@ struct TriangleLanes {
     MaterialLanes material;
     // Derived from the above by deriveTriangleTerms, once per triangle where a run of
     // groups shows one triangle (the per-pixel work below then starts from them).
-    vec3x face;                // face normal towards the front side, -forward if degenerate
     vmaskx normalsUsable;      // kNormals: the draw has normals, all three nonzero
     vmaskx flatNormals;        // kNormals: usable, and the three bitwise equal (a flat face)
     vec3x flatUnit;            // where any lane is flat: that normal / |normal|,
@@ -188,15 +187,23 @@ TESSERA_FORCEINLINE void unitNormalTerms(const vec3x& v, vec3x& unit, vfloatx& l
     invN = vfloatx(1.0f) / select(len > vfloatx(0.0f), len, vfloatx(1.0f));
 }
 
-// The terms of TriangleLanes that depend on the triangle alone.
-template <bool kColors, bool kNormals>
-TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes& t) {
+// The face normal towards the front side, -forward where the triangle is degenerate. With
+// vertex normals it is only the fallback of lanes whose interpolated normal is unusable, so
+// shadeLanes computes it where some lane needs it. On a dense mesh, whose groups are eight
+// triangles each, this and kDrawObjectNormals (no turn) take 3.4% off the shading
+// instructions (callgrind, MetalRough, `bench --frames 3 --threads 1`: 284.8M to 275.1M).
+TESSERA_FORCEINLINE vec3x faceNormal(const ShadeFrame& f, const TriangleLanes& t) {
     const vec3x forward = broadcast3(f.forward);
     const vec3x& p0 = t.eye[0];
     vec3x face = cross(t.eye[1] - p0, t.eye[2] - p0);
     const vmaskx mirrored = (t.flags & vintx(kDrawMirrored)) != vintx(0);
     face = select3(mirrored, vec3x{-face.x, -face.y, -face.z}, face);
-    t.face = select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
+    return select3(usable(face), face, vec3x{-forward.x, -forward.y, -forward.z});
+}
+
+// The terms of TriangleLanes that depend on the triangle alone.
+template <bool kColors, bool kNormals>
+TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes& t) {
     if constexpr (kNormals) {
         const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
         t.normalsUsable = hasNormals & usable(t.normal[0]) & usable(t.normal[1]) & usable(t.normal[2]);
@@ -214,7 +221,7 @@ TESSERA_FORCEINLINE void deriveTriangleTerms(const ShadeFrame& f, TriangleLanes&
             t.flatLen = t.flatInvN = vfloatx(0.0f);
         }
     } else {  // shadeLanes' normalisation of the face normal, once
-        unitNormalTerms(t.face, t.faceUnit, t.faceLen, t.faceInvN);
+        unitNormalTerms(faceNormal(f, t), t.faceUnit, t.faceLen, t.faceInvN);
     }
     if constexpr (!kColors) {
         const MaterialLanes& m = t.material;
@@ -249,9 +256,11 @@ TESSERA_FORCEINLINE vec3x eyeFromClip(const ShadeFrame& f, vfloatx x, vfloatx y,
             (vfloatx(f.eyeA[2]) * x + vfloatx(f.eyeB[2]) * y) + vfloatx(f.eyeC[2]) * z};
 }
 
-// One draw's normal matrix in every lane.
+// One draw's normal matrix in every lane; zeros where its normals are used as stored
+// (kDrawObjectNormals: the matrix is not read then).
 TESSERA_FORCEINLINE void broadcastNormalMatrix(const ShadeDraw& d, vfloatx m[9]) {
-    for (int j = 0; j < 9; ++j) m[j] = vfloatx(d.normalToWorld[j]);
+    const bool unread = d.flags & kDrawObjectNormals;
+    for (int j = 0; j < 9; ++j) m[j] = unread ? vfloatx(0.0f) : vfloatx(d.normalToWorld[j]);
 }
 
 // Every lane's triangle is (inst, prim): one draw record, three indices and the vertex
@@ -262,6 +271,7 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
     const ShadeDraw& d = f.draws[f.drawOfInstance[inst]];
     const uint32_t* tri = f.indices + d.indexBase + uint32_t(prim) * 3u;
     const uint32_t v[3] = {d.vertexBase + tri[0], d.vertexBase + tri[1], d.vertexBase + tri[2]};
+    const bool objectNormals = kNormals && (d.flags & kDrawObjectNormals);
     vfloatx toWorld[9];
     if constexpr (kNormals) broadcastNormalMatrix(d, toWorld);
     for (int k = 0; k < 3; ++k) {
@@ -272,7 +282,9 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
         t.eye[k] = eyeFromClip(f, t.clipX[k], t.clipY[k], vfloatx(clip[2]));
         if constexpr (kNormals) {
             const vec3x n = broadcast3(f.normal + 3 * size_t((d.flags & kDrawHasNormals) ? v[k] : 0u));
-            t.normal[k] = (d.flags & kDrawUnitNormals) ? turnedNormal(toWorld, n) : worldNormal(toWorld, n);
+            t.normal[k] = objectNormals                  ? n
+                          : (d.flags & kDrawUnitNormals) ? turnedNormal(toWorld, n)
+                                                         : worldNormal(toWorld, n);
         }
         if constexpr (kColors) t.color[k] = broadcast3(f.color + 4 * size_t((d.flags & kDrawHasColors) ? v[k] : 0u));
     }
@@ -312,9 +324,12 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         t.flags = pick(d0.flags, d1.flags);
         t.material = selectMaterial(first, broadcastMaterial(f.materials[d0.material]),
                                     broadcastMaterial(f.materials[d1.material]));
-        if constexpr (kNormals)
-            for (int j = 0; j < 9; ++j)
-                toWorld[j] = select(first, vfloatx(d0.normalToWorld[j]), vfloatx(d1.normalToWorld[j]));
+        if constexpr (kNormals) {
+            vfloatx m0[9], m1[9];
+            broadcastNormalMatrix(d0, m0);
+            broadcastNormalMatrix(d1, m1);
+            for (int j = 0; j < 9; ++j) toWorld[j] = select(first, m0[j], m1[j]);
+        }
     } else {
         const int32_t* drawWords = reinterpret_cast<const int32_t*>(f.draws);
         const vintx draw = gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), inst);
@@ -324,9 +339,12 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         triBase = gather(drawWords, dw + vintx(2));
         t.flags = gather(drawWords, dw + vintx(4));
         t.material = gatherMaterial(f.materials, gather(drawWords, dw + vintx(3)));
-        if constexpr (kNormals)
+        if constexpr (kNormals) {
+            const bool read = !all((t.flags & vintx(kDrawObjectNormals)) != vintx(0));
             for (int j = 0; j < 9; ++j)
-                toWorld[j] = gather(reinterpret_cast<const float*>(f.draws), dw + vintx(kDrawMatrixField + j));
+                toWorld[j] = read ? gather(reinterpret_cast<const float*>(f.draws), dw + vintx(kDrawMatrixField + j))
+                                  : vfloatx(0.0f);
+        }
     }
     // Each lane's three indices as one row load (ShadeFrame::indices ends in a spare entry).
     vfloatx index[4];
@@ -334,8 +352,13 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
                    index[2], index[3]);
     const vmaskx hasNormals = (t.flags & vintx(kDrawHasNormals)) != vintx(0);
     const vmaskx hasColors = (t.flags & vintx(kDrawHasColors)) != vintx(0);
-    // Every lane's draw unit-normalled (uncovered lanes carry a covered lane's draw).
+    // Every lane's draw unit-normalled (uncovered lanes carry a covered lane's draw); the
+    // lanes whose draws use their object normals as stored, each lane by its own draw's
+    // flag, so that its normal does not depend on its neighbours' draws (to the sign of a
+    // zero: turning by c I adds +0 terms).
     const bool unitNormals = kNormals && all((t.flags & vintx(kDrawUnitNormals)) != vintx(0));
+    const vmaskx objectNormals = (t.flags & vintx(kDrawObjectNormals)) != vintx(0);
+    const bool allObjectNormals = kNormals && all(objectNormals), anyObjectNormals = kNormals && any(objectNormals);
     for (int k = 0; k < 3; ++k) {
         const vintx v = vertexBase + asInt(index[k]);
         vfloatx clipZ;
@@ -343,7 +366,12 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         t.eye[k] = eyeFromClip(f, t.clipX[k], t.clipY[k], clipZ);
         if constexpr (kNormals) {
             const vec3x n = gather3<3>(f.normal, select(hasNormals, v, vintx(0)));
-            t.normal[k] = unitNormals ? turnedNormal(toWorld, n) : worldNormal(toWorld, n);
+            if (allObjectNormals) {
+                t.normal[k] = n;
+            } else {
+                const vec3x w = unitNormals ? turnedNormal(toWorld, n) : worldNormal(toWorld, n);
+                t.normal[k] = anyObjectNormals ? select3(objectNormals, n, w) : w;
+            }
         }
         if constexpr (kColors) t.color[k] = gather3<4>(f.color, select(hasColors, v, vintx(0)));
     }
@@ -417,7 +445,9 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
             invN = t.flatInvN;
         } else {
             const vec3x nInterp = t.normal[0] * b0 + t.normal[1] * b1 + t.normal[2] * b2;
-            nrm = select3(t.normalsUsable & usable(nInterp), nInterp, t.face);
+            const vmaskx interpolated = t.normalsUsable & usable(nInterp);
+            // Uncovered lanes may take nInterp here (their results are not kept).
+            nrm = all(interpolated | ~covered) ? nInterp : select3(interpolated, nInterp, faceNormal(f, t));
             nrm = nrm * (vfloatx(1.0f) / sqrt(dot(nrm, nrm)));
             const vfloatx nLen = sqrt(dot(nrm, nrm));  // a flip below keeps it
             nOk = covered & (nLen > vfloatx(0.0f));

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
 #include "core/kernels.h"
@@ -191,6 +192,62 @@ TEST(Kernels, ShadingPrefetchesChangeNoBit) {
     ShadeData fewData;
     buildShadeData(many, transformVertices(many, resolveCamera(many, {}, 64, 48)), fewData);
     EXPECT_FALSE(fewData.frame.prefetch);
+}
+
+// A draw whose normal matrix is 2^k I (kDrawObjectNormals: no rotation or scale, as the
+// Stanford scans and MetalRough's spheres) is shaded from its object normals as stored,
+// without the turn. Against the turn (the same frame with the flag cleared), on every ISA:
+// the same colour and albedo bits and the same normals (to the sign of a zero component),
+// for a scene of only such draws and for one whose groups mix them with rotated and scaled
+// draws (the lanes of one group then take different paths).
+TEST(Kernels, ObjectNormalsShadeAsTheTurnedOnes) {
+    std::vector<scene::Scene> scenes;
+    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/StanfordBunny/stanford-bunny.glb"));
+    scene::Scene mixed = scene::makeBuiltinScene("sphere:20000");
+    ASSERT_EQ(mixed.draws.size(), 1u);
+    for (uint32_t i = 1; i < 4; ++i) {  // overlapping spheres, every other one rotated
+        scene::Draw d = mixed.draws[0];
+        d.instId = i;
+        d.world = glm::translate(glm::dmat4(1.0), glm::dvec3(0.9 * i, 0.2 * i, -0.5 * i));
+        if (i % 2) d.world = glm::rotate(d.world, 0.7 * i, glm::dvec3(0.3, 1.0, 0.2));
+        mixed.draws.push_back(d);
+    }
+    // Uniform scales: by 2 the normal matrix is 0.5 I, a power of two (flagged); by 1/3 it
+    // is 3 I, whose turn rounds (not flagged: the object normals would give other bits).
+    for (const double scale : {2.0, 1.0 / 3.0}) {
+        scene::Draw d = mixed.draws[0];
+        d.instId = uint32_t(mixed.draws.size());
+        const glm::dvec3 at = scale > 1.0 ? glm::dvec3(-3.2, -1.5, -2.0) : glm::dvec3(-1.1, 1.2, 1.0);
+        d.world = glm::scale(glm::translate(glm::dmat4(1.0), at), glm::dvec3(scale));
+        mixed.draws.push_back(d);
+    }
+    scenes.push_back(std::move(mixed));
+    for (const scene::Scene& s : scenes)
+        for (Isa isa : supportedIsas()) {
+            const CameraSetup cam = resolveCamera(s, {}, 517, 301);
+            const Frame f = renderWith(s, isa, 0, kDefaultBinSize, 517, 301);
+            const FrameGeometry g = transformVertices(s, cam, &selectKernels(isa));
+            ShadeData object, turned;
+            buildShadeData(s, g, object);
+            buildShadeData(s, g, turned);
+            size_t flagged = 0;
+            for (ShadeDraw& d : turned.draws) {
+                flagged += (d.flags & kDrawObjectNormals) != 0;
+                d.flags &= ~uint32_t(kDrawObjectNormals);
+            }
+            EXPECT_EQ(flagged, s.draws.size() == 1 ? 1u : 3u) << s.sourcePath;
+            FrameTargets a, b;
+            a.resize(517, 301, true, true);
+            b.resize(517, 301, true, true);
+            shadeRectKernel(selectKernels(isa), object.frame, f.vb, {0, 0, 517, 301}, a);
+            shadeRectKernel(selectKernels(isa), turned.frame, f.vb, {0, 0, 517, 301}, b);
+            const std::string what = s.sourcePath + " " + isaName(isa);
+            EXPECT_TRUE(sameBits(a.rgba, b.rgba)) << what;
+            EXPECT_TRUE(sameBits(a.albedo, b.albedo)) << what;
+            EXPECT_EQ(a.normal, b.normal) << what;  // == : +0 and -0 alike
+            // And the object path is what the renderer ran.
+            EXPECT_TRUE(sameBits(a.rgba, f.targets.rgba)) << what;
+        }
 }
 
 // The render and bench commands leave the depth keys out of the visibility buffer
