@@ -651,6 +651,57 @@ TESSERA_FORCEINLINE void prefetchTriangleRows(const DrawRows& r, uint32_t prim) 
     }
 }
 
+// prefetchVertices for a run of kLanes pixels whose covered lanes all show one instance,
+// `first` (a dense mesh's runs, eight triangles of one draw): the index triples as one row
+// load per lane and the rows' addresses in vectors, then every lane's fetches unrolled,
+// without the lane-by-lane loop's tests (duplicates are fetched again: cheaper than
+// finding them). Lanes off the draw's range (uncovered, or never so in a VB the renderer
+// wrote) fetch a covered in-range lane's rows instead. On MetalRough the lane-by-lane loop
+// took ~50 instructions a covered pixel, 18% of the shading instructions; this way the
+// shading runs 260.2M instructions instead of 275.1M (callgrind, `bench --frames 3
+// --threads 1`).
+// False, having fetched nothing, where some covered lane shows another instance.
+template <bool kNormals>
+TESSERA_FORCEINLINE bool prefetchVerticesOfOneDraw(const ShadeFrame& f, const uint32_t* inst, const uint32_t* prim,
+                                                   uint32_t first) {
+    const vintx i = vintx::loadu(reinterpret_cast<const int32_t*>(inst));
+    const vmaskx covered = i != vintx(-1);
+    if (!all(~covered | (i == vintx(int32_t(first))))) return false;
+    const DrawRows rows = drawRowsOf<kNormals>(f, first);
+    if (!rows.indices || rows.triangleCount > uint32_t(INT32_MAX)) return true;
+    vintx p = vintx::loadu(reinterpret_cast<const int32_t*>(prim));
+    const vmaskx inRange = covered & (p > vintx(-1)) & (p < vintx(int32_t(rows.triangleCount)));
+    const uint32_t inRangeBits = movemask(inRange);
+    if (inRangeBits == 0) return true;
+    p = select(inRange, p, vintx(int32_t(prim[__builtin_ctz(inRangeBits)])));
+    // Each lane's triple and the word after it (the next triangle's, or the spare entry
+    // that ends ShadeFrame::indices).
+    vfloatx index[4];
+    gatherRows4<1>(reinterpret_cast<const float*>(rows.indices), p * vintx(3), index[0], index[1], index[2], index[3]);
+    // The rows' byte offsets from the draw's first row, as uint32: one load and one fetch a
+    // row. An offset wraps only in a stream of 4 GiB or more, and stays inside it then.
+    // The fetches are written out, not through a small lambda: with one, GCC 12 emitted
+    // none of them (no prefetch of this function was left in the avx2 assembly).
+    alignas(64) uint32_t clipOffset[3][kLanes], normalOffset[3][kLanes], triangle[kLanes];
+    for (int k = 0; k < 3; ++k) {
+        const vintx v = asInt(index[k]);
+        store(reinterpret_cast<int32_t*>(clipOffset[k]), v << 4);                   // 16 bytes a row
+        store(reinterpret_cast<int32_t*>(normalOffset[k]), (v << 3) + (v << 2));  // 12 bytes a row
+    }
+    const char* const clip = reinterpret_cast<const char*>(rows.clip);
+    const char* const normal = reinterpret_cast<const char*>(rows.normal);
+    if (rows.facing) {
+        store(reinterpret_cast<int32_t*>(triangle), p);
+        for (int l = 0; l < kLanes; ++l) __builtin_prefetch(rows.facing + triangle[l]);
+    }
+    for (int l = 0; l < kLanes; ++l)
+        for (int k = 0; k < 3; ++k) __builtin_prefetch(clip + clipOffset[k][l]);
+    if (normal)
+        for (int l = 0; l < kLanes; ++l)
+            for (int k = 0; k < 3; ++k) __builtin_prefetch(normal + normalOffset[k][l]);
+    return true;
+}
+
 // Prefetches the vertex rows of the kCount pixels at inst/prim, whose index triples
 // prefetchIndices fetched a group earlier. Those are real loads, so each lane goes through
 // its own draw, and a lane whose ids are out of range (never so in a VB the renderer
@@ -665,7 +716,11 @@ TESSERA_FORCEINLINE void prefetchVertices(const ShadeFrame& f, const uint32_t* i
     uint32_t bits = coveredLanes<kCount>(inst);
     if (bits == 0) return;
     const int firstLane = __builtin_ctz(bits);
-    if (runShowsOnly<kCount>(inst, prim, inst[firstLane], prim[firstLane])) bits = 1u << firstLane;  // one fetch
+    if (runShowsOnly<kCount>(inst, prim, inst[firstLane], prim[firstLane])) {
+        bits = 1u << firstLane;  // one fetch
+    } else if constexpr (kCount == kLanes) {
+        if (prefetchVerticesOfOneDraw<kNormals>(f, inst, prim, inst[firstLane])) return;
+    }
     uint32_t rowsInst = kNoId, lastPrim = kNoId;
     DrawRows rows;
     for (; bits != 0; bits &= bits - 1) {
