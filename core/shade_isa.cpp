@@ -605,7 +605,19 @@ TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* in
     // Addresses as integers: a lane of another draw may point past the array, which is
     // harmless for a prefetch but not for pointer arithmetic.
     const uintptr_t indices = reinterpret_cast<uintptr_t>(f.indices + d->indexBase);
-    if (runShowsOnly<kCount>(inst, prim, first, prim[firstLane])) bits = 1u << firstLane;  // one fetch
+    if (runShowsOnly<kCount>(inst, prim, first, prim[firstLane])) {
+        bits = 1u << firstLane;  // one fetch
+    } else if constexpr (kCount == kLanes) {
+        // A run of several triangles (a dense mesh's): every lane's fetch unrolled, the
+        // offsets computed in a vector (uncovered lanes take the first covered lane's), not
+        // the loop below with its tests, ~17 instructions a covered pixel on MetalRough.
+        const vintx p = select(vmaskx::fromBits(bits), vintx::loadu(reinterpret_cast<const int32_t*>(prim)),
+                               vintx(int32_t(prim[firstLane])));
+        alignas(64) uint32_t offset[kLanes];
+        store(reinterpret_cast<int32_t*>(offset), (p << 3) + (p << 2));  // 12 bytes a triple; wraps harmlessly
+        for (int l = 0; l < kLanes; ++l) __builtin_prefetch(reinterpret_cast<const void*>(indices + offset[l]));
+        return;
+    }
     uint32_t last = kNoId;
     for (; bits != 0; bits &= bits - 1) {
         const uint32_t p = prim[__builtin_ctz(bits)];
