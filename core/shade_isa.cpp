@@ -256,11 +256,9 @@ TESSERA_FORCEINLINE vec3x eyeFromClip(const ShadeFrame& f, vfloatx x, vfloatx y,
             (vfloatx(f.eyeA[2]) * x + vfloatx(f.eyeB[2]) * y) + vfloatx(f.eyeC[2]) * z};
 }
 
-// One draw's normal matrix in every lane; zeros where its normals are used as stored
-// (kDrawObjectNormals: the matrix is not read then).
+// One draw's normal matrix in every lane.
 TESSERA_FORCEINLINE void broadcastNormalMatrix(const ShadeDraw& d, vfloatx m[9]) {
-    const bool unread = d.flags & kDrawObjectNormals;
-    for (int j = 0; j < 9; ++j) m[j] = unread ? vfloatx(0.0f) : vfloatx(d.normalToWorld[j]);
+    for (int j = 0; j < 9; ++j) m[j] = vfloatx(d.normalToWorld[j]);
 }
 
 // Every lane's triangle is (inst, prim): one draw record, three indices and the vertex
@@ -324,12 +322,9 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         t.flags = pick(d0.flags, d1.flags);
         t.material = selectMaterial(first, broadcastMaterial(f.materials[d0.material]),
                                     broadcastMaterial(f.materials[d1.material]));
-        if constexpr (kNormals) {
-            vfloatx m0[9], m1[9];
-            broadcastNormalMatrix(d0, m0);
-            broadcastNormalMatrix(d1, m1);
-            for (int j = 0; j < 9; ++j) toWorld[j] = select(first, m0[j], m1[j]);
-        }
+        if constexpr (kNormals)
+            for (int j = 0; j < 9; ++j)
+                toWorld[j] = select(first, vfloatx(d0.normalToWorld[j]), vfloatx(d1.normalToWorld[j]));
     } else {
         const int32_t* drawWords = reinterpret_cast<const int32_t*>(f.draws);
         const vintx draw = gather(reinterpret_cast<const int32_t*>(f.drawOfInstance), inst);
@@ -340,6 +335,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         t.flags = gather(drawWords, dw + vintx(4));
         t.material = gatherMaterial(f.materials, gather(drawWords, dw + vintx(3)));
         if constexpr (kNormals) {
+            // Not gathered where every lane's normals are used as stored (then unread).
             const bool read = !all((t.flags & vintx(kDrawObjectNormals)) != vintx(0));
             for (int j = 0; j < 9; ++j)
                 toWorld[j] = read ? gather(reinterpret_cast<const float*>(f.draws), dw + vintx(kDrawMatrixField + j))
