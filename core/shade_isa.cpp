@@ -587,6 +587,21 @@ TESSERA_FORCEINLINE const ShadeDraw* drawOf(const ShadeFrame& f, uint32_t inst) 
     return &f.draws[f.drawOfInstance[inst]];
 }
 
+// Byte offsets of rows of 12 bytes (an index triple, a normal row) from their numbers, as
+// uint32: an offset wraps only in a stream of 4 GiB or more, and stays inside it then.
+TESSERA_FORCEINLINE vintx rowOffsets12(vintx row) { return (row << 3) + (row << 2); }
+
+// Prefetches base + offset for every lane's offset (bytes, as uint32), unrolled: the vector
+// prefetch paths of dense meshes, one load and one fetch a lane. A function, not a lambda:
+// through a small lambda GCC 12 emitted none of these prefetches (no prefetch of
+// prefetchVerticesOfOneDraw was left in the avx2 assembly). `base` is an integer: a lane
+// may point past an array, harmless for a prefetch, not for pointer arithmetic.
+TESSERA_FORCEINLINE void prefetchLanes(uintptr_t base, vintx offset) {
+    alignas(64) uint32_t at[kLanes];
+    store(reinterpret_cast<int32_t*>(at), offset);
+    for (int l = 0; l < kLanes; ++l) __builtin_prefetch(reinterpret_cast<const void*>(base + at[l]));
+}
+
 // Prefetches the index triples of the kCount pixels at inst/prim (VB or scratch entries),
 // once per run of equal primitives, through the first covered lane's draw (a lane of
 // another draw costs a useless fetch, nothing more).
@@ -609,9 +624,7 @@ TESSERA_FORCEINLINE void prefetchIndices(const ShadeFrame& f, const uint32_t* in
         // the loop below with its tests, ~17 instructions a covered pixel on MetalRough.
         const vintx p = select(vmaskx::fromBits(bits), vintx::loadu(reinterpret_cast<const int32_t*>(prim)),
                                vintx(int32_t(prim[firstLane])));
-        alignas(64) uint32_t offset[kLanes];
-        store(reinterpret_cast<int32_t*>(offset), (p << 3) + (p << 2));  // 12 bytes a triple; wraps harmlessly
-        for (int l = 0; l < kLanes; ++l) __builtin_prefetch(reinterpret_cast<const void*>(indices + offset[l]));
+        prefetchLanes(indices, rowOffsets12(p));
         return;
     }
     uint32_t last = kNoId;
@@ -686,27 +699,14 @@ TESSERA_FORCEINLINE bool prefetchVerticesOfOneDraw(const ShadeFrame& f, const ui
     // that ends ShadeFrame::indices).
     vfloatx index[4];
     gatherRows4<1>(reinterpret_cast<const float*>(rows.indices), p * vintx(3), index[0], index[1], index[2], index[3]);
-    // The rows' byte offsets from the draw's first row, as uint32: one load and one fetch a
-    // row. An offset wraps only in a stream of 4 GiB or more, and stays inside it then.
-    // The fetches are written out, not through a small lambda: with one, GCC 12 emitted
-    // none of them (no prefetch of this function was left in the avx2 assembly).
-    alignas(64) uint32_t clipOffset[3][kLanes], normalOffset[3][kLanes], triangle[kLanes];
+    // Every lane's rows, by their byte offsets from the draw's first row (16 bytes a clip
+    // row, 12 a normal row, 1 a facing entry).
+    if (rows.facing) prefetchLanes(reinterpret_cast<uintptr_t>(rows.facing), p);
     for (int k = 0; k < 3; ++k) {
         const vintx v = asInt(index[k]);
-        store(reinterpret_cast<int32_t*>(clipOffset[k]), v << 4);                   // 16 bytes a row
-        store(reinterpret_cast<int32_t*>(normalOffset[k]), (v << 3) + (v << 2));  // 12 bytes a row
+        prefetchLanes(reinterpret_cast<uintptr_t>(rows.clip), v << 4);
+        if (rows.normal) prefetchLanes(reinterpret_cast<uintptr_t>(rows.normal), rowOffsets12(v));
     }
-    const char* const clip = reinterpret_cast<const char*>(rows.clip);
-    const char* const normal = reinterpret_cast<const char*>(rows.normal);
-    if (rows.facing) {
-        store(reinterpret_cast<int32_t*>(triangle), p);
-        for (int l = 0; l < kLanes; ++l) __builtin_prefetch(rows.facing + triangle[l]);
-    }
-    for (int l = 0; l < kLanes; ++l)
-        for (int k = 0; k < 3; ++k) __builtin_prefetch(clip + clipOffset[k][l]);
-    if (normal)
-        for (int l = 0; l < kLanes; ++l)
-            for (int k = 0; k < 3; ++k) __builtin_prefetch(normal + normalOffset[k][l]);
     return true;
 }
 
