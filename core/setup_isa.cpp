@@ -242,7 +242,7 @@ void classifyGroup(const SetupClassifyJob& job, uint32_t first, uint32_t count) 
             const float d0 = depth[4 * size_t(uint32_t(vertex[0][l]))], d1 = depth[4 * size_t(uint32_t(vertex[1][l]))],
                         d2 = depth[4 * size_t(uint32_t(vertex[2][l]))];
             // Two minss steps (a < b ? a : b each), the nested choice's value in every case:
-            // written as that choice, GCC branched on the data (README, Performance).
+            // written as that choice, GCC branched on the data (bench/performance_log.md).
             const float near01 = d0 < d1 ? d0 : d1;
             const float nearest = near01 < d2 ? near01 : d2;
             const uint32_t record[4] = {position, std::bit_cast<uint32_t>(nearest), uint32_t(boxWords[0][l]),

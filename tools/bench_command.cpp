@@ -113,7 +113,7 @@ int benchCommand(int argc, char** argv) {
             // Blocks, ABBA: a renderer's first frame after the other's is not timed. Frame by
             // frame, a renderer of 2 threads after one of 1 paid ~2 ms of the dragon's 15 (its
             // frames against a 2-thread twin's: 17.4 against 15.4 ms), which a run of frames
-            // at one thread count does not (README, Performance).
+            // at one thread count does not (bench/performance_log.md).
             const int k = o.versusBlock;
             auto block = [&](Renderer& r, FrameStats& s, Series& series) {
                 r.render(camera, vb, targets, &s);
