@@ -38,6 +38,16 @@ inline glm::vec3 blinnPhongLight(const glm::vec3& n, const glm::vec3& toLight,
     return result;
 }
 
+/// The diffuse term of blinnPhongLight alone (the lecture notes' "Lambertian" debug view):
+/// l_diffuse r_diffuse cos(theta_i), the same operations in the same order.
+inline glm::vec3 lambertLight(const glm::vec3& n, const glm::vec3& toLight, const glm::vec3& radiance,
+                              const scene::SurfaceReflectance& r) {
+    const float nLen = glm::length(n), lLen = glm::length(toLight);
+    if (!(nLen > 0.0f) || !(lLen > 0.0f)) return glm::vec3(0.0f);
+    const float cosIncidence = glm::dot(n, toLight / lLen) / nLen;
+    return radiance * r.diffuse * std::max(0.0f, cosIncidence);
+}
+
 /// The once-per-pixel terms: l_ambient * r_ambient + l_emitted.
 inline glm::vec3 ambientAndEmitted(const scene::SurfaceReflectance& r) {
     return kAmbientLight * r.ambient + r.emitted;

@@ -96,7 +96,8 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
     const auto t2 = std::chrono::steady_clock::now();
     // Shading reads stage 1's vertex streams in place (FrameGeometry's flat arrays), and the
     // facing entries the front end set.
-    if (targets) buildShadeData(scene_, geometry_, shadeData_, options_.specialise, options_.shadePrefetch);
+    if (targets)
+        buildShadeData(scene_, geometry_, shadeData_, options_.specialise, options_.shadePrefetch, options_.shading);
     vb.resize(camera.width, camera.height, vb.keepDepthKey || !targets);
     if (targets) targets->resize(camera.width, camera.height, options_.normalLayer, options_.albedoLayer);
     std::atomic<uint64_t> candidatesSetUp{0};
@@ -124,12 +125,12 @@ void Renderer::runStages(const CameraSetup& camera, VisibilityBuffer& vb, FrameT
 
 void shadeFrame(const scene::Scene& scene, const FrameGeometry& geometry,
                 const VisibilityBuffer& vb, FrameTargets& targets, int binSize,
-                std::optional<Isa> isa) {
+                std::optional<Isa> isa, const ShadeOptions& shading) {
     if (vb.depthKey.size() != vb.instId.size())
         throw std::invalid_argument("shadeFrame: the visibility buffer has no depth keys (keepDepthKey was off)");
     const KernelTable& kernels = selectKernels(isa);
     ShadeData data;
-    buildShadeData(scene, geometry, data);
+    buildShadeData(scene, geometry, data, true, std::nullopt, shading);
     BinGrid grid;
     grid.reset(vb.width, vb.height, binSize);
     parallelFor(size_t(0), grid.binCount(), [&](size_t bin) {

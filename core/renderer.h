@@ -15,6 +15,7 @@
 #include "core/kernels.h"
 #include "core/raster.h"
 #include "core/shade_data_build.h"
+#include "core/shade_view.h"
 #include "core/triangle_order.h"
 #include "core/vertex_stage.h"
 #include "scene/scene.h"
@@ -51,6 +52,8 @@ struct RenderOptions {
                                      // up in raster only where not hidden (raster.h; exact)
     std::optional<bool> shadePrefetch;  // shading fetches rows ahead: forced on or off (else
                                         // by the streams' size, shade_data.h; exact likewise)
+    ShadeOptions shading;            // what R, G, B show (shade_view.h): the contract's
+                                     // Blinn-Phong by default, else a debug view or model
 };
 
 /// Wall-clock milliseconds per stage of the last frame, and counters.
@@ -108,6 +111,6 @@ private:
 /// leave both to the default). `targets` must be sized to the buffer.
 void shadeFrame(const scene::Scene& scene, const FrameGeometry& geometry,
                 const VisibilityBuffer& vb, FrameTargets& targets, int binSize = kDefaultBinSize,
-                std::optional<Isa> isa = std::nullopt);
+                std::optional<Isa> isa = std::nullopt, const ShadeOptions& shading = {});
 
 }  // namespace tessera

@@ -40,14 +40,17 @@ float finiteOrClamped(float v) {
     return std::fmax(-FLT_MAX, std::fmin(FLT_MAX, v));
 }
 
-// One light's contribution at eye-relative point p with shading normal n.
-glm::vec3 lightContribution(const FrameLight& light, const glm::vec3& p, const glm::vec3& n,
-                            const glm::vec3& toEye, const scene::SurfaceReflectance& r) {
-    if (light.type == scene::LightType::Directional)
-        return blinnPhongLight(n, -light.direction, toEye, light.radiance, r);
-    const glm::vec3 toLight = light.positionRel - p;
+// The unit-free direction from eye-relative point p to `light` and the light's radiance
+// there; false where it adds nothing (a light at the point, outside its range or cone).
+bool incidentLight(const FrameLight& light, const glm::vec3& p, glm::vec3& toLight, glm::vec3& radiance) {
+    if (light.type == scene::LightType::Directional) {
+        toLight = -light.direction;
+        radiance = light.radiance;
+        return true;
+    }
+    toLight = light.positionRel - p;
     const float d = glm::length(toLight);
-    if (!(d > 0.0f)) return glm::vec3(0.0f);  // a light at the point contributes nothing
+    if (!(d > 0.0f)) return false;  // a light at the point contributes nothing
     float scale = 1.0f / std::max(d * d, 1e-8f);
     if (light.range > 0.0f) {
         const float q = d / light.range;
@@ -60,10 +63,29 @@ glm::vec3 lightContribution(const FrameLight& light, const glm::vec3& p, const g
                                    0.0f, 1.0f);
         scale *= t * t;
     }
-    if (scale == 0.0f) return glm::vec3(0.0f);
+    if (scale == 0.0f) return false;
     // Clamp: an infinite radiance times a zero cosine would be NaN, and the pixel black.
-    return blinnPhongLight(n, toLight, toEye, glm::min(light.radiance * scale, glm::vec3(FLT_MAX)), r);
+    radiance = glm::min(light.radiance * scale, glm::vec3(FLT_MAX));
+    return true;
 }
+
+// The lit colour at eye-relative point p with shading normal n: every light's specular +
+// diffuse, then ambient + emitted (conventions.md "Shading"); the Lambert view keeps the
+// diffuse terms alone.
+glm::vec3 litColour(const FrameGeometry& g, const glm::vec3& p, const glm::vec3& n, const glm::vec3& toEye,
+                    const scene::SurfaceReflectance& r, bool diffuseOnly) {
+    glm::vec3 rgb = diffuseOnly ? glm::vec3(0.0f) : ambientAndEmitted(r);
+    for (const FrameLight& light : g.lights) {
+        glm::vec3 toLight, radiance;
+        if (!incidentLight(light, p, toLight, radiance)) continue;
+        rgb += diffuseOnly ? lambertLight(n, toLight, radiance, r) : blinnPhongLight(n, toLight, toEye, radiance, r);
+    }
+    return rgb;
+}
+
+// The window-space image of a clip-space vertex, as a clip vertex with w = 1: the shared
+// solver then finds barycentrics linear in window coordinates (affine interpolation).
+glm::vec4 projected(const glm::vec4& c) { return {c.x / c.w, c.y / c.w, c.z / c.w, 1.0f}; }
 
 // Vertex i's unit world normal, (0,0,0) where unusable (zero, NaN, infinite, or past the
 // primitive's normals): the normal matrix and the normalisation in double, rounded once, so
@@ -78,66 +100,102 @@ glm::vec3 worldNormal(const glm::dmat3& toWorld, const std::vector<glm::vec3>& n
 }  // namespace
 
 ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint32_t instId,
-                         uint32_t primId, int x, int y) {
+                         uint32_t primId, int x, int y, const ShadeOptions& options) {
     ShadedSample out;
     if (instId >= g.drawOfInstance.size() || g.drawOfInstance[instId] == kNoId) return out;
     const uint32_t d = g.drawOfInstance[instId];
     const scene::Draw& draw = scene.draws[d];
     const scene::Primitive& prim = scene.primitives[draw.primitive];
     if (size_t(primId) * 3 + 2 >= prim.indices.size()) return out;
-    const uint32_t i0 = prim.indices[primId * 3], i1 = prim.indices[primId * 3 + 1],
-                   i2 = prim.indices[primId * 3 + 2];
+    const uint32_t i[3] = {prim.indices[primId * 3], prim.indices[primId * 3 + 1], prim.indices[primId * 3 + 2]};
     const std::span<const glm::vec4> clip = g.posClip[d];
 
-    // Perspective-correct barycentrics at the pixel centre (shared with every backend).
-    const glm::dvec2 uv = barycentricsAt(clip[i0], clip[i1], clip[i2],
-                                         pixelCentreNdc(x, y, g.camera.width, g.camera.height));
+    // Barycentrics at the pixel centre: perspective-correct with the function every
+    // backend shares, or (a view) affine where the triangle has a window image.
+    const glm::dvec2 ndc = pixelCentreNdc(x, y, g.camera.width, g.camera.height);
+    const bool affine = options.interpolation == Interpolation::Affine && clip[i[0]].w > 0.0f &&
+                        clip[i[1]].w > 0.0f && clip[i[2]].w > 0.0f;
+    const glm::dvec2 uv = affine ? barycentricsAt(projected(clip[i[0]]), projected(clip[i[1]]), projected(clip[i[2]]), ndc)
+                                 : barycentricsAt(clip[i[0]], clip[i[1]], clip[i[2]], ndc);
     const float b1 = float(uv.x), b2 = float(uv.y), b0 = 1.0f - b1 - b2;
 
     // Eye-relative world position of the point and of the triangle's vertices.
-    const glm::vec3 p0 = eyeRelativeFromClip(g.eyeFromClip, clip[i0]),
-                    p1 = eyeRelativeFromClip(g.eyeFromClip, clip[i1]),
-                    p2 = eyeRelativeFromClip(g.eyeFromClip, clip[i2]);
-    const glm::vec3 p = b0 * p0 + b1 * p1 + b2 * p2;
+    const glm::vec3 pv[3] = {eyeRelativeFromClip(g.eyeFromClip, clip[i[0]]),
+                             eyeRelativeFromClip(g.eyeFromClip, clip[i[1]]),
+                             eyeRelativeFromClip(g.eyeFromClip, clip[i[2]])};
+    const glm::vec3 p = b0 * pv[0] + b1 * pv[1] + b2 * pv[2];
 
-    // Shading normal: interpolated unit vertex normals, else the face normal; the face
-    // normal points to the front side, so a mirrored node (clockwise fronts) negates it.
-    glm::vec3 n(0.0f);
-    bool haveNormal = false;
+    // Shading normal: interpolated unit vertex normals when all three are usable,
+    // else the face normal; the face normal points to the front side, so a mirrored node
+    // (clockwise fronts) negates it.
+    glm::vec3 nv[3];
+    bool vertexNormals = false;
     if (!prim.normals.empty()) {
         const glm::dmat3& toWorld = g.draws[d].normalToWorldExact;
-        const glm::vec3 n0 = worldNormal(toWorld, prim.normals, i0), n1 = worldNormal(toWorld, prim.normals, i1),
-                        n2 = worldNormal(toWorld, prim.normals, i2);
-        if (usable(n0) && usable(n1) && usable(n2)) {
-            n = b0 * n0 + b1 * n1 + b2 * n2;
-            haveNormal = usable(n);
-        }
+        for (int k = 0; k < 3; ++k) nv[k] = worldNormal(toWorld, prim.normals, i[k]);
+        vertexNormals = usable(nv[0]) && usable(nv[1]) && usable(nv[2]);
     }
-    if (!haveNormal) {
-        n = glm::cross(p1 - p0, p2 - p0);
-        if (draw.mirrored) n = -n;
-        if (!usable(n)) n = -g.forward;  // degenerate in float: face the viewer
+    const auto faceNormal = [&] {
+        glm::vec3 f = glm::cross(pv[1] - pv[0], pv[2] - pv[0]);
+        if (draw.mirrored) f = -f;
+        return usable(f) ? f : -g.forward;  // degenerate in float: face the viewer
+    };
+    glm::vec3 n(0.0f);
+    bool haveNormal = false;
+    if (vertexNormals) {
+        n = b0 * nv[0] + b1 * nv[1] + b2 * nv[2];
+        haveNormal = usable(n);
     }
+    if (!haveNormal) n = faceNormal();
     n = glm::normalize(n);
 
     const scene::Material& material = scene.materialOf(draw);
-    if (material.doubleSided && Facing(g.facing[d][primId]) == Facing::Back) n = -n;
+    const bool flip = material.doubleSided && Facing(g.facing[d][primId]) == Facing::Back;
+    if (flip) n = -n;
 
-    // The attributes the material reads.
-    scene::SurfaceAttributes attributes;
-    for (int set = 0; set < 2; ++set) {
-        const std::vector<glm::vec2>& uvs = set == 0 ? prim.uv0 : prim.uv1;
-        if (!uvs.empty() && scene::materialUsesUv(material, set))
-            attributes.uv[set] = b0 * uvs[i0] + b1 * uvs[i1] + b2 * uvs[i2];
-    }
-    if (!prim.colors.empty())
-        attributes.color = b0 * prim.colors[i0] + b1 * prim.colors[i1] + b2 * prim.colors[i2];
-    const scene::SurfaceReflectance r = scene::evaluateMaterial(scene, material, attributes);
+    // The attributes the material reads, at weights b (the pixel's, or a vertex's).
+    const auto reflectance = [&](float w0, float w1, float w2) {
+        scene::SurfaceAttributes attributes;
+        for (int set = 0; set < 2; ++set) {
+            const std::vector<glm::vec2>& uvs = set == 0 ? prim.uv0 : prim.uv1;
+            if (!uvs.empty() && scene::materialUsesUv(material, set))
+                attributes.uv[set] = w0 * uvs[i[0]] + w1 * uvs[i[1]] + w2 * uvs[i[2]];
+        }
+        if (!prim.colors.empty())
+            attributes.color = w0 * prim.colors[i[0]] + w1 * prim.colors[i[1]] + w2 * prim.colors[i[2]];
+        return scene::evaluateMaterial(scene, material, attributes);
+    };
+    const scene::SurfaceReflectance r = reflectance(b0, b1, b2);
 
     const bool perspective = g.camera.projection == scene::Projection::Perspective;
-    const glm::vec3 toEye = perspective ? -p : -g.forward;
-    glm::vec3 rgb = ambientAndEmitted(r);
-    for (const FrameLight& light : g.lights) rgb += lightContribution(light, p, n, toEye, r);
+    glm::vec3 rgb(0.0f);
+    switch (options.view) {
+        case ShadeView::Pixel:
+            rgb = {(float(x) + 0.5f) / float(g.camera.width), (float(y) + 0.5f) / float(g.camera.height), 0.0f};
+            break;
+        case ShadeView::Barycentric: rgb = {b0, b1, b2}; break;
+        case ShadeView::BlinnPhong:
+        case ShadeView::Lambert: {
+            const bool diffuseOnly = options.view == ShadeView::Lambert;
+            if (options.model == ShadingModel::Phong) {
+                rgb = litColour(g, p, n, perspective ? -p : -g.forward, r, diffuseOnly);
+                break;
+            }
+            // Gouraud: the lighting at each vertex, from its own normal (the face normal
+            // where the three are not all usable, as per pixel) and its own attributes,
+            // then the three colours interpolated like any attribute.
+            glm::vec3 c[3];
+            for (int k = 0; k < 3; ++k) {
+                glm::vec3 nk = glm::normalize(vertexNormals ? nv[k] : faceNormal());
+                if (flip) nk = -nk;
+                const scene::SurfaceReflectance rk = reflectance(k == 0 ? 1.0f : 0.0f, k == 1 ? 1.0f : 0.0f,
+                                                                 k == 2 ? 1.0f : 0.0f);
+                c[k] = litColour(g, pv[k], nk, perspective ? -pv[k] : -g.forward, rk, diffuseOnly);
+            }
+            rgb = b0 * c[0] + b1 * c[1] + b2 * c[2];
+            break;
+        }
+    }
 
     out.rgb = {finiteOrClamped(rgb.x), finiteOrClamped(rgb.y), finiteOrClamped(rgb.z)};
     out.normal = n;
@@ -170,7 +228,7 @@ void shadeRectKernel(const KernelTable& kernels, const ShadeFrame& frame, const 
 }
 
 void shadeRect(const scene::Scene& scene, const FrameGeometry& g, const VisibilityBuffer& vb,
-               const RectPx& rect, FrameTargets& targets) {
+               const RectPx& rect, FrameTargets& targets, const ShadeOptions& options) {
     if (vb.depthKey.size() != vb.instId.size())
         throw std::invalid_argument("shadeRect: the visibility buffer has no depth keys (keepDepthKey was off)");
     const bool perspective = g.camera.projection == scene::Projection::Perspective;
@@ -186,7 +244,7 @@ void shadeRect(const scene::Scene& scene, const FrameGeometry& g, const Visibili
                 if (wantAlbedo) std::fill_n(&targets.albedo[i * 3], 3, 0.0f);
                 continue;
             }
-            const ShadedSample s = shadeSample(scene, g, vb.instId[i], vb.primId[i], x, y);
+            const ShadedSample s = shadeSample(scene, g, vb.instId[i], vb.primId[i], x, y, options);
             rgba[0] = s.rgb.x;
             rgba[1] = s.rgb.y;
             rgba[2] = s.rgb.z;

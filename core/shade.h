@@ -14,6 +14,7 @@
 #include "core/frame_targets.h"
 #include "core/kernels.h"
 #include "core/raster.h"
+#include "core/shade_view.h"
 #include "core/vertex_stage.h"
 #include "scene/scene.h"
 
@@ -27,9 +28,10 @@ struct ShadedSample {
 };
 
 /// Shades the surface of triangle `primId` of instance `instId` seen through the centre of
-/// pixel (x, y). The same function serves every backend. Any thread.
+/// pixel (x, y). The same function serves every backend. Any thread. `options` picks a
+/// debug view or shading model (shade_view.h); the default is the contract's colour.
 ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& geometry,
-                         uint32_t instId, uint32_t primId, int x, int y);
+                         uint32_t instId, uint32_t primId, int x, int y, const ShadeOptions& options = {});
 
 /// View depth Z from a visibility-buffer depth key (+inf for background).
 float depthFromKey(double depthKey, bool perspective);
@@ -47,6 +49,7 @@ void shadeRectKernel(const KernelTable& kernels, const ShadeFrame& frame, const 
 /// The scalar reference of the same pass, pixel by pixel through shadeSample (double
 /// barycentrics): the oracle that tests compare the kernels with.
 void shadeRect(const scene::Scene& scene, const FrameGeometry& geometry,
-               const VisibilityBuffer& vb, const RectPx& rect, FrameTargets& targets);
+               const VisibilityBuffer& vb, const RectPx& rect, FrameTargets& targets,
+               const ShadeOptions& options = {});
 
 }  // namespace tessera

@@ -19,7 +19,7 @@ namespace {
 void scalarShade(const void* context, uint32_t instId, uint32_t primId, int x, int y, float rgb[3],
                  float normal[3], float albedo[3]) {
     const auto* c = static_cast<const ShadeData::ScalarContext*>(context);
-    const ShadedSample s = shadeSample(*c->scene, *c->geometry, instId, primId, x, y);
+    const ShadedSample s = shadeSample(*c->scene, *c->geometry, instId, primId, x, y, c->shading);
     for (int k = 0; k < 3; ++k) {
         rgb[k] = s.rgb[k];
         normal[k] = s.normal[k];
@@ -103,7 +103,7 @@ bool halfIdentity(const float m[9]) {
 }  // namespace
 
 void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData& data, bool specialise,
-                    std::optional<bool> prefetch) {
+                    std::optional<bool> prefetch, const ShadeOptions& shading) {
     const size_t drawCount = scene.draws.size();
     data.draws.resize(drawCount);
     data.materials.clear();
@@ -128,6 +128,9 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         sd.flags = (draw.mirrored ? kDrawMirrored : 0u) | (prim.normals.empty() ? 0u : kDrawHasNormals) |
                    (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? kDrawScalarPath : 0u) |
                    (mat.doubleSided ? kDrawDoubleSided : 0u);
+        // The views and models other than the contract's are the scalar reference's alone
+        // (shade_view.h): for looking at the pipeline, not for speed.
+        if (!shading.isDefault()) sd.flags |= kDrawScalarPath;
         allFlags |= sd.flags;
         scaleToUnitRange<9>(&g.draws[d].normalToWorldExact[0][0], sd.normalToWorld);
         vertices += prim.positions.size();
@@ -223,7 +226,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         s.cosInner = l.cosInner;
         data.lights.push_back(s);
     }
-    data.scalarContext = {&scene, &g};
+    data.scalarContext = {&scene, &g, shading};
 
     ShadeFrame& f = data.frame;
     f.clip = &g.clipRows.data()->x;

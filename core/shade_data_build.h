@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/shade_data.h"
+#include "core/shade_view.h"
 #include "core/vertex_stage.h"
 #include "scene/scene.h"
 
@@ -31,6 +32,7 @@ struct ShadeData {
     struct ScalarContext {
         const scene::Scene* scene;
         const FrameGeometry* geometry;
+        ShadeOptions shading;
     } scalarContext{};
     ShadeFrame frame{};
     // The scene whose camera-independent streams (indices, colours, normals) are already
@@ -43,8 +45,10 @@ struct ShadeData {
 /// vertex streams, read in place) afterwards: don't copy it, and keep `geometry` alive.
 /// `specialise` = false sets every any* flag (the generic kernel), to measure what the
 /// specialisation saves. `prefetch` forces ShadeFrame::prefetch on or off (else it is on
-/// where the streams reach kShadePrefetchMinBytes).
+/// where the streams reach kShadePrefetchMinBytes). `shading` other than the default (a
+/// debug view, Gouraud, affine weights: shade_view.h) puts every draw on the scalar path.
 void buildShadeData(const scene::Scene& scene, const FrameGeometry& geometry, ShadeData& data,
-                    bool specialise = true, std::optional<bool> prefetch = std::nullopt);
+                    bool specialise = true, std::optional<bool> prefetch = std::nullopt,
+                    const ShadeOptions& shading = {});
 
 }  // namespace tessera

@@ -526,7 +526,8 @@ ValidationRun runValidation(const scene::Scene& scene, const CameraSetup& camera
     }
     t0 = std::chrono::steady_clock::now();
     run.targetsReference.resize(camera.width, camera.height, options.normalLayer, options.albedoLayer);
-    shadeFrame(scene, run.geometry, run.vbReference, run.targetsReference, options.binSize, renderer.isa());
+    shadeFrame(scene, run.geometry, run.vbReference, run.targetsReference, options.binSize, renderer.isa(),
+               options.shading);
     run.shadeMs = msSince(t0);
 
     t0 = std::chrono::steady_clock::now();

@@ -50,6 +50,21 @@ std::optional<bool> parseOnOffAuto(const std::string& flag, const std::string& t
     return text == "auto" ? std::nullopt : std::optional<bool>(text == "on");
 }
 
+// One of `names` (in the enum's order) as that enumerator.
+template <typename Enum, size_t N>
+Enum parseChoice(const std::string& flag, const std::string& text, const char* const (&names)[N]) {
+    std::string expected;
+    for (size_t k = 0; k < N; ++k) {
+        if (text == names[k]) return Enum(k);
+        expected += (k == 0 ? "" : k + 1 == N ? " or " : ", ") + std::string(names[k]);
+    }
+    throw UsageError(flag + ": expected " + expected + ", got '" + text + "'");
+}
+
+constexpr const char* kViewNames[] = {"blinn-phong", "lambert", "pixel", "barycentric"};  // ShadeView
+constexpr const char* kModelNames[] = {"phong", "gouraud"};                                 // ShadingModel
+constexpr const char* kInterpolationNames[] = {"perspective", "affine"};                    // Interpolation
+
 }  // namespace
 
 CommonOptions parseCommonOptions(int argc, char** argv, int first) {
@@ -94,6 +109,10 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--no-pixel-fragments") o.render.pixelFragments = false;
         else if (a == "--no-back-face-candidates") o.render.backFaceCandidates = false;
         else if (a == "--shade-prefetch") o.render.shadePrefetch = parseOnOffAuto(a, value());
+        else if (a == "--view") o.render.shading.view = parseChoice<ShadeView>(a, value(), kViewNames);
+        else if (a == "--shading") o.render.shading.model = parseChoice<ShadingModel>(a, value(), kModelNames);
+        else if (a == "--interpolation")
+            o.render.shading.interpolation = parseChoice<Interpolation>(a, value(), kInterpolationNames);
         else if (a == "--json") {
             o.json = true;
             if (i + 1 < argc && argv[i + 1][0] != '-') o.jsonPath = argv[++i];

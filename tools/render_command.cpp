@@ -45,7 +45,7 @@ int renderCommand(int argc, char** argv) {
         EmbreeReference reference(scene, geometry);
         reference.trace(vb);
         targets.resize(camera.width, camera.height, o.render.normalLayer, o.render.albedoLayer);
-        shadeFrame(scene, geometry, vb, targets, o.render.binSize, o.render.isa);
+        shadeFrame(scene, geometry, vb, targets, o.render.binSize, o.render.isa, o.render.shading);
     }
     if (stats.frontEnd.refusedBeyondLimit)
         std::cerr << "warning: " << stats.frontEnd.refusedBeyondLimit

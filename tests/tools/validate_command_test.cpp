@@ -92,6 +92,39 @@ TEST_F(ValidateCommand, TextReportAndUsageErrors) {
     EXPECT_EQ(runTessera("bench builtin:sphere:2000 --width 64 --height 48 --frames 1 --cluster-culling off -q").exitCode, 0);
 }
 
+// The debug views and shading models (core/shade_view.h) through the command line: the
+// ray caster shades through the same scalar reference, so each still validates with no
+// colour difference on an agreeing pixel; and a bad name is a usage error.
+TEST_F(ValidateCommand, EveryViewAndModelValidates) {
+    for (const char* flags : {"--view lambert", "--view pixel", "--view barycentric", "--shading gouraud",
+                              "--view lambert --shading gouraud", "--interpolation affine"}) {
+        const Result r = runTessera(std::string("validate builtin:demo --width 160 --height 90 --json ") + flags);
+        ASSERT_EQ(r.exitCode, 0) << flags << "\n" << r.out;
+        const nlohmann::json j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(j["unexplained"].get<uint64_t>(), 0u) << flags;
+        EXPECT_EQ(j["colourMismatches"].get<uint64_t>(), 0u) << flags;
+        EXPECT_GT(j["agree"].get<uint64_t>(), 160u * 90u / 3) << flags;
+    }
+    EXPECT_EQ(runTessera("render builtin:cube -o never.png --view normals 2>/dev/null").exitCode, 2);
+    EXPECT_EQ(runTessera("render builtin:cube -o never.png --shading flat 2>/dev/null").exitCode, 2);
+    EXPECT_EQ(runTessera("render builtin:cube -o never.png --interpolation linear 2>/dev/null").exitCode, 2);
+    EXPECT_FALSE(std::filesystem::exists("never.png"));
+    // The pixel view of a file: R and G are the pixel centre over the image size.
+    const std::string out = tempPath("pixel.exr");
+    ASSERT_EQ(runTessera("render builtin:cube --width 64 --height 48 -q --view pixel -o '" + out + "'").exitCode, 0);
+    const tessera::scene::ExrImage image = tessera::scene::readExr(out);
+    int covered = 0;
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x) {
+            const size_t i = size_t(y) * 64 + size_t(x);
+            if (image.instId[i] == 0xFFFFFFFFu) continue;
+            ++covered;
+            EXPECT_NEAR(image.rgba[i * 4], (x + 0.5) / 64, 1e-7);
+            EXPECT_NEAR(image.rgba[i * 4 + 1], (y + 0.5) / 48, 1e-7);
+        }
+    EXPECT_GT(covered, 100);
+}
+
 TEST_F(ValidateCommand, CompareOfTheTwoBackendsPasses) {
     const std::string a = tempPath("raster.exr"), b = tempPath("raycast.exr");
     ASSERT_EQ(runTessera("render builtin:demo --width 240 --height 136 -q -o '" + a + "'").exitCode, 0);
