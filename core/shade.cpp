@@ -197,6 +197,41 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
         }
     }
 
+    if (options.wireframe > 0.0f && clip[i[0]].w > 0.0f && clip[i[1]].w > 0.0f && clip[i[2]].w > 0.0f) {
+        // The line quads of the triangle's edges (shade_view.h), in window space in double:
+        // the nearest edge whose quad holds the pixel centre gives its colour.
+        const double W = g.camera.width, H = g.camera.height;
+        glm::dvec2 win[3];
+        for (int k = 0; k < 3; ++k) {
+            const glm::dvec4 c(clip[i[k]]);
+            win[k] = {(c.x / c.w + 1.0) * 0.5 * W, (1.0 - c.y / c.w) * 0.5 * H};
+        }
+        const glm::dvec2 centre(x + 0.5, y + 0.5);
+        const double half = 0.5 * double(options.wireframe);
+        double nearest = half;
+        for (int e = 0; e < 3; ++e) {
+            const int a = e, b = (e + 1) % 3;
+            const glm::dvec2 v = win[b] - win[a];
+            const double length2 = glm::dot(v, v);
+            if (!(length2 > 0.0)) continue;  // an edge of no length has no quad
+            const double t = glm::dot(centre - win[a], v) / length2;
+            const double distance = std::abs(v.x * (centre.y - win[a].y) - v.y * (centre.x - win[a].x)) /
+                                    std::sqrt(length2);
+            if (!(t >= 0.0 && t <= 1.0 && distance < nearest)) continue;
+            nearest = distance;
+            // Window-space t to the edge's own parameter: hyperbolic, through 1 / w.
+            const double ta = (1.0 - t) / double(clip[i[a]].w), tb = t / double(clip[i[b]].w);
+            const float s = float(tb / (ta + tb));
+            const auto colour = [&](int k) {
+                if (!prim.colors.empty()) return glm::vec3(prim.colors[i[k]]);
+                glm::vec3 corner(0.0f);
+                corner[k] = 1.0f;
+                return corner;
+            };
+            rgb = (1.0f - s) * colour(a) + s * colour(b);
+        }
+    }
+
     out.rgb = {finiteOrClamped(rgb.x), finiteOrClamped(rgb.y), finiteOrClamped(rgb.z)};
     out.normal = n;
     out.albedo = r.diffuse;

@@ -40,10 +40,24 @@ struct ShadeOptions {
     ShadeView view = ShadeView::BlinnPhong;
     ShadingModel model = ShadingModel::Phong;
     Interpolation interpolation = Interpolation::Perspective;
+    /// Wireframe over the view: the edges of every visible triangle drawn as the lecture
+    /// notes' line quads of this width in pixels (0 = none). A pixel centre lies on edge
+    /// (a, b)'s quad where, in window space, its projection onto the edge falls between the
+    /// ends (t in [0, 1]: no caps) and its distance to the edge's line is under width / 2
+    /// (inside its own triangle, a convex shape, the nearest edge line's foot always lies
+    /// on that edge, so the caps never decide there).
+    /// Such a pixel takes the edge's colour, the two ends' colours interpolated at t
+    /// (perspective-correct): each vertex's COLOR_0 where the primitive has one, else the
+    /// barycentric view's corner colours (red, green, blue for vertices 0, 1, 2), so an
+    /// edge shows the gradient between its ends. Each pixel tests its own triangle's edges
+    /// only, so a silhouette edge shows half its width (the other half lies off the
+    /// surface) and an edge between two visible triangles its whole width; a triangle with
+    /// a vertex at or behind the eye has no window-space edges and draws none.
+    float wireframe = 0.0f;
     /// The contract's image: the SIMD kernels' own path.
     bool isDefault() const {
         return view == ShadeView::BlinnPhong && model == ShadingModel::Phong &&
-               interpolation == Interpolation::Perspective;
+               interpolation == Interpolation::Perspective && !(wireframe > 0.0f);
     }
 };
 

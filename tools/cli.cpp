@@ -113,7 +113,12 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--shading") o.render.shading.model = parseChoice<ShadingModel>(a, value(), kModelNames);
         else if (a == "--interpolation")
             o.render.shading.interpolation = parseChoice<Interpolation>(a, value(), kInterpolationNames);
-        else if (a == "--json") {
+        else if (a == "--wireframe") {
+            const double w = parseNumber(a, value());
+            if (!(w > 0.0 && w <= 1024.0))
+                throw UsageError(a + ": expected a line width in pixels in (0, 1024], got '" + argv[i] + "'");
+            o.render.shading.wireframe = float(w);
+        } else if (a == "--json") {
             o.json = true;
             if (i + 1 < argc && argv[i + 1][0] != '-') o.jsonPath = argv[++i];
         } else if (!a.empty() && a[0] == '-' && a != "-")

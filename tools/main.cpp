@@ -18,7 +18,7 @@ const char* kUsage =
     "           [--backend raster|raycast] [--threads N] [--isa NAME] [--bin-size PX] [--aovs]\n"
     "           [--exr-zip-level 1-9]  (default 1: the fastest; 9 the smallest file)\n"
     "           [--view blinn-phong|lambert|pixel|barycentric] [--shading phong|gouraud]\n"
-    "           [--interpolation perspective|affine]  (what R, G, B show: the lecture\n"
+    "           [--interpolation perspective|affine] [--wireframe W]  (what R, G, B show: the lecture\n"
     "           notes' debug views and models; validate and bench take them too)\n"
     "  validate SCENE [camera flags] [--width W --height H] [--diff OUT.png] [--json]\n"
     "  compare  A.exr B.exr [--diff OUT.png] [--json]\n"

@@ -227,6 +227,95 @@ TEST(ShadeView, GouraudInterpolatesTheVertexColours) {
     EXPECT_GT(largestGap, 0.5);
 }
 
+// The wireframe's line quads (shade_view.h) against the definition evaluated here in double:
+// window positions of the vertices from the camera, each edge's t and distance, the colour
+// of the ends interpolated hyperbolically (w = view depth). On the tilted triangle (one
+// triangle: its edges' quads show only their inner halves) and on a head-on quad of two
+// triangles, whose shared diagonal must show its whole width, half from each side.
+TEST(ShadeView, WireframeDrawsEachEdgesLineQuadWithItsEndsColoursInterpolated) {
+    const TiltedTriangle tilted;
+    const LitPlane plane;  // the same plane, seen head-on from above
+    // A triangle obtuse at its apex (about 143 degrees), head-on.
+    scene::Scene obtuse;
+    {
+        scene::Primitive p;
+        p.positions = {{-1.5f, -0.2f, 0.0f}, {1.5f, -0.2f, 0.0f}, {0.0f, 0.3f, 0.0f}};
+        p.indices = {0, 1, 2};
+        scene::addMesh(obtuse, p);
+    }
+    CameraFlags above;
+    above.eye = glm::dvec3(0.0, 0.0, 3.0);
+    above.target = glm::dvec3(0.0, 0.0, 0.0);
+    above.yfovDeg = 30.0;
+    above.znear = 0.5;
+    const CameraSetup obtuseCam = resolveCamera(obtuse, above, 96, 72);
+    for (const int setup : {0, 1, 2}) {
+        const bool headOn = setup == 1;
+        const scene::Scene& s = setup == 0 ? tilted.s : setup == 1 ? plane.s : obtuse;
+        const CameraSetup& cam = setup == 0 ? tilted.cam : setup == 1 ? plane.cam : obtuseCam;
+        const CameraMatrices m = cameraMatrices(cam);
+        ShadeOptions options{ShadeView::Pixel};
+        options.wireframe = 3.0f;
+        const Frame f = renderWith(s, cam, options);
+        const scene::Primitive& prim = s.primitives[0];
+        int onEdges = 0, diagonalLeft = 0, diagonalRight = 0;
+        double worst = 0;
+        for (int y = 0; y < cam.height; ++y)
+            for (int x = 0; x < cam.width; ++x) {
+                const size_t i = f.vb.index(x, y);
+                if (!f.vb.covered(i)) continue;
+                const uint32_t p = f.vb.primId[i];
+                glm::dvec2 win[3];
+                double depth[3];
+                for (int k = 0; k < 3; ++k) {
+                    const glm::dvec3 d = glm::dvec3(prim.positions[prim.indices[p * 3 + k]]) - cam.eye;
+                    depth[k] = glm::dot(d, m.forward);
+                    win[k] = {(m.scaleX * glm::dot(d, m.right) / depth[k] + 1.0) * 0.5 * cam.width,
+                              (1.0 - m.scaleY * glm::dot(d, m.upOrtho) / depth[k]) * 0.5 * cam.height};
+                }
+                const glm::dvec2 c(x + 0.5, y + 0.5);
+                double nearest = 1.5, edgeT = 0;
+                int edge = -1;
+                bool borderline = false;
+                for (int e = 0; e < 3; ++e) {
+                    const glm::dvec2 a = win[e], v = win[(e + 1) % 3] - a;
+                    const double t = glm::dot(c - a, v) / glm::dot(v, v);
+                    const double sd = (v.x * (c.y - a.y) - v.y * (c.x - a.x)) / glm::length(v);
+                    // Centres a rounding error from a quad's side or end: not this test's.
+                    if (std::abs(std::abs(sd) - 1.5) < 1e-3 || std::abs(t) < 1e-5 || std::abs(t - 1) < 1e-5)
+                        borderline = true;
+                    if (t >= 0 && t <= 1 && std::abs(sd) < nearest) {
+                        nearest = std::abs(sd);
+                        edge = e;
+                        edgeT = t;
+                    }
+                }
+                if (borderline) continue;
+                glm::dvec3 expect((x + 0.5) / cam.width, (y + 0.5) / cam.height, 0.0);  // the pixel view
+                if (edge >= 0) {
+                    ++onEdges;
+                    const int a = edge, b = (edge + 1) % 3;
+                    const double sA = (1 - edgeT) / depth[a], sB = edgeT / depth[b], t = sB / (sA + sB);
+                    expect = glm::dvec3(0.0);
+                    expect[a] += 1 - t;  // no COLOR_0: the corners' red, green, blue
+                    expect[b] += t;
+                    // The grid's triangles (0, 1, 3) and (0, 3, 2): edge 2 of the first and
+                    // edge 0 of the second are the shared diagonal.
+                    if (headOn && ((p == 0 && edge == 2) || (p == 1 && edge == 0)))
+                        ++(p == 0 ? diagonalLeft : diagonalRight);
+                }
+                for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(f.targets.rgba[i * 4 + k] - expect[k]));
+            }
+        EXPECT_LT(worst, 1e-4) << "setup " << setup;
+        EXPECT_GT(onEdges, 100) << "setup " << setup;
+        if (headOn) {  // both halves of the diagonal's quad, about 1.5 px each along its length
+            EXPECT_GT(diagonalLeft, 40);
+            EXPECT_GT(diagonalRight, 40);
+            EXPECT_NEAR(double(diagonalLeft) / diagonalRight, 1.0, 0.2);
+        }
+    }
+}
+
 // Every view and model goes through the scalar reference on every ISA: the kernel's image
 // is the reference's (shadeRect over the same buffer) bit for bit, layers included, on the
 // demo scene (three lights of every kind, a double-sided floor, vertex normals).

@@ -92,12 +92,13 @@ TEST_F(ValidateCommand, TextReportAndUsageErrors) {
     EXPECT_EQ(runTessera("bench builtin:sphere:2000 --width 64 --height 48 --frames 1 --cluster-culling off -q").exitCode, 0);
 }
 
-// The debug views and shading models (core/shade_view.h) through the command line: the
+// The debug views, shading models and wireframe (core/shade_view.h) through the command line: the
 // ray caster shades through the same scalar reference, so each still validates with no
 // colour difference on an agreeing pixel; and a bad name is a usage error.
 TEST_F(ValidateCommand, EveryViewAndModelValidates) {
     for (const char* flags : {"--view lambert", "--view pixel", "--view barycentric", "--shading gouraud",
-                              "--view lambert --shading gouraud", "--interpolation affine"}) {
+                              "--view lambert --shading gouraud", "--interpolation affine", "--wireframe 1.5",
+                              "--view barycentric --wireframe 3"}) {
         const Result r = runTessera(std::string("validate builtin:demo --width 160 --height 90 --json ") + flags);
         ASSERT_EQ(r.exitCode, 0) << flags << "\n" << r.out;
         const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -108,6 +109,7 @@ TEST_F(ValidateCommand, EveryViewAndModelValidates) {
     EXPECT_EQ(runTessera("render builtin:cube -o never.png --view normals 2>/dev/null").exitCode, 2);
     EXPECT_EQ(runTessera("render builtin:cube -o never.png --shading flat 2>/dev/null").exitCode, 2);
     EXPECT_EQ(runTessera("render builtin:cube -o never.png --interpolation linear 2>/dev/null").exitCode, 2);
+    EXPECT_EQ(runTessera("render builtin:cube -o never.png --wireframe 0 2>/dev/null").exitCode, 2);
     EXPECT_FALSE(std::filesystem::exists("never.png"));
     // The pixel view of a file: R and G are the pixel centre over the image size.
     const std::string out = tempPath("pixel.exr");
