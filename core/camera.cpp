@@ -5,6 +5,7 @@
 // Main thread, once per frame.
 #include "core/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -45,6 +46,39 @@ static void frameBounds(const scene::Scene& scene, CameraSetup& cam) {
     cam.zfar = 0.0;
     cam.projection = scene::Projection::Perspective;
     cam.source = "auto";
+}
+
+// The contract lets each flag override only its own value, so an eye moved close with
+// --eye keeps the framing's znear, and a scene wholly nearer than it (or wholly beyond
+// zfar) renders as background alone: legal, but rarely what was meant, so say so. The box
+// is the framing's (every drawn vertex lies in it), so the test has no false alarms.
+static void warnIfOutsideDepthRange(const scene::Scene& scene, const CameraSetup& cam,
+                                    std::vector<std::string>& warnings) {
+    const Bounds b = sceneBounds(scene);
+    if (b.empty) return;
+    const glm::dvec3 forward = glm::normalize(cam.target - cam.eye);
+    double nearest = INFINITY, farthest = -INFINITY;
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 p((corner & 1 ? b.max : b.min).x, (corner & 2 ? b.max : b.min).y,
+                           (corner & 4 ? b.max : b.min).z);
+        const double depth = glm::dot(p - cam.eye, forward);
+        nearest = std::min(nearest, depth);
+        farthest = std::max(farthest, depth);
+    }
+    char text[256];
+    if (farthest < cam.znear) {
+        std::snprintf(text, sizeof text,
+                      "the whole scene lies nearer than znear %.9g (its farthest point at view depth "
+                      "%.9g): nothing is drawn; give a smaller --znear",
+                      cam.znear, farthest);
+        warnings.push_back(text);
+    } else if (!cam.infiniteFar() && nearest > cam.zfar) {
+        std::snprintf(text, sizeof text,
+                      "the whole scene lies beyond zfar %.9g (its nearest point at view depth %.9g): "
+                      "nothing is drawn; give a larger --zfar",
+                      cam.zfar, nearest);
+        warnings.push_back(text);
+    }
 }
 
 static void fromGltfCamera(const scene::Camera& c, size_t index, CameraSetup& cam,
@@ -107,6 +141,7 @@ CameraSetup resolveCamera(const scene::Scene& scene, const CameraFlags& flags, i
         throw std::invalid_argument("camera: yfov must lie strictly between 0 and 180 degrees");
     if (cam.projection == scene::Projection::Orthographic && !(cam.ymag > 0.0))
         throw std::invalid_argument("camera: ymag must be positive");
+    if (warnings) warnIfOutsideDepthRange(scene, cam, *warnings);
     return cam;
 }
 

@@ -101,5 +101,37 @@ TEST(Camera, OrthographicKeepsYmagAndDerivesXmagFromTheImage) {
     EXPECT_NEAR(clip.z, 6.0, 1e-12);  // view depth
 }
 
+// An eye moved close by --eye keeps the framing's znear (each flag overrides only its own
+// value): with the whole unit cube nearer than that, the camera says nothing will show;
+// with a znear that reaches the cube, or a zfar short of it, it says exactly what it must.
+TEST(Camera, WarnsWhenTheWholeSceneLiesOutsideTheDepthRange) {
+    scene::Scene s;
+    scene::addMesh(s, scene::makeCube());  // [-0.5, 0.5]^3
+    const auto warningsFor = [&](const CameraFlags& flags) {
+        std::vector<std::string> w;
+        resolveCamera(s, flags, 64, 48, &w);
+        return w;
+    };
+    CameraFlags close;
+    close.eye = glm::dvec3(0.0, 0.0, 0.9);  // the cube's far side at depth 1.4, znear ~1.49
+    close.target = glm::dvec3(0.0);
+    const CameraSetup cam = resolveCamera(s, close, 64, 48);
+    ASSERT_GT(cam.znear, 1.4);
+    std::vector<std::string> w = warningsFor(close);
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_NE(w[0].find("nearer than znear"), std::string::npos) << w[0];
+    EXPECT_NE(w[0].find("view depth 1.4"), std::string::npos) << w[0];
+    close.znear = 1.3;  // the cube's far side still inside: it shows, nothing to say
+    EXPECT_TRUE(warningsFor(close).empty());
+    close.znear = 0.1;
+    close.zfar = 0.3;  // the cube's near side at depth 0.4
+    w = warningsFor(close);
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_NE(w[0].find("beyond zfar"), std::string::npos) << w[0];
+    close.zfar = 0.5;
+    EXPECT_TRUE(warningsFor(close).empty());
+    EXPECT_TRUE(warningsFor({}).empty());  // the framing's own camera sees it all
+}
+
 }  // namespace
 }  // namespace tessera
