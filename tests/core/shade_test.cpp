@@ -13,6 +13,7 @@
 #include "core/shade.h"
 #include "scene/material.h"
 #include "scene/procedural.h"
+#include "support/shade_support.h"
 
 namespace tessera {
 namespace {
@@ -51,64 +52,26 @@ TEST(MaterialMapping, ExponentBounds) {
 }
 
 // A plane z = 0 facing +Z under one point light, seen from above: each pixel's colour is the
-// lecture-notes formula evaluated here in double from the analytic hit point.
+// lecture-notes formula evaluated in double from the analytic hit point (shade_support.h).
 TEST(Shade, LitPlaneMatchesTheFormulaByHand) {
-    scene::Scene s;
-    scene::Primitive quad = scene::makeGrid(1, 1);
-    for (glm::vec3& p : quad.positions) p = p * 4.0f - glm::vec3(2.0f, 2.0f, 0.0f);
-    scene::Material mat;
-    mat.baseColorFactor = {0.6f, 0.3f, 0.2f, 1.0f};
-    mat.metallicFactor = 0.25f;
-    mat.roughnessFactor = 0.5f;  // h = 30
-    mat.emissiveFactor = {0.01f, 0.02f, 0.03f};
-    s.materials.push_back(mat);
-    quad.material = 0;
-    scene::addMesh(s, quad);
-    scene::Light light;
-    light.type = scene::LightType::Point;
-    light.color = {1.0f, 0.9f, 0.8f};
-    light.intensity = 3.0f;
-    light.positionWorld = {0.3, -0.2, 1.0};
-    s.lights.push_back(light);
-
-    CameraFlags flags;
-    flags.eye = glm::dvec3(0.1, 0.2, 3.0);
-    flags.target = glm::dvec3(0.1, 0.2, 0.0);
-    flags.yfovDeg = 50.0;
-    flags.znear = 0.5;
-    const CameraSetup cam = resolveCamera(s, flags, 64, 48);
-    Renderer renderer(s, {});
+    const test::LitPlane plane;
+    Renderer renderer(plane.s, {});
     VisibilityBuffer vb;
     FrameTargets targets;
-    renderer.render(cam, vb, targets);
+    renderer.render(plane.cam, vb, targets);
 
-    const glm::dvec3 base(0.6, 0.3, 0.2);
-    const double metallic = 0.25, h = 2.0 / std::pow(0.5 * 0.5, 2) - 2.0;
-    const glm::dvec3 rd = base * (1 - metallic), rs = glm::mix(glm::dvec3(0.04), base, metallic);
-    const glm::dvec3 lrad = glm::dvec3(1.0, 0.9, 0.8) * 3.0;
-    const CameraMatrices m = cameraMatrices(cam);
+    const CameraMatrices m = cameraMatrices(plane.cam);
     double maxRel = 0;
     int covered = 0;
     for (int y = 0; y < 48; ++y)
         for (int x = 0; x < 64; ++x) {
             const size_t i = vb.index(x, y);
             ASSERT_TRUE(vb.covered(i));  // the plane fills the view
-            // Ray through the pixel centre, hit with z = 0.
-            const glm::dvec2 ndc = pixelCentreNdc(x, y, 64, 48);
-            const glm::dvec3 dir = m.forward + m.right * (ndc.x / m.scaleX) + m.upOrtho * (ndc.y / m.scaleY);
-            const glm::dvec3 p = cam.eye + dir * (-cam.eye.z / dir.z);
-            const glm::dvec3 n(0, 0, 1), toL = light.positionWorld - p, e = glm::normalize(cam.eye - p);
-            const double d = glm::length(toL);
-            const glm::dvec3 l = toL / d;
-            const double att = 1.0 / (d * d);
-            const glm::dvec3 b = (l + e) / 2.0;
-            glm::dvec3 expect = 0.05 * base + glm::dvec3(0.01, 0.02, 0.03);
-            expect += lrad * att * rd * std::max(0.0, glm::dot(n, l));
-            if (glm::dot(n, l) > 0) expect += lrad * att * rs * std::pow(std::max(0.0, glm::dot(n, b) / glm::length(b)), h);
+            const glm::dvec3 p = plane.hitAt(x, y), expect = plane.blinnPhong(p);
             for (int k = 0; k < 3; ++k)
                 maxRel = std::max(maxRel, std::abs(targets.rgba[i * 4 + k] - expect[k]) / expect[k]);
             EXPECT_EQ(targets.rgba[i * 4 + 3], 1.0f);
-            EXPECT_NEAR(targets.z[i], glm::dot(p - cam.eye, m.forward), 1e-5);  // view depth
+            EXPECT_NEAR(targets.z[i], glm::dot(p - plane.cam.eye, m.forward), 1e-5);  // view depth
             ++covered;
         }
     EXPECT_EQ(covered, 64 * 48);

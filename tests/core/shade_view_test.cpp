@@ -16,7 +16,9 @@
 #include "core/renderer.h"
 #include "core/shade.h"
 #include "scene/procedural.h"
+#include "support/camera_support.h"
 #include "support/isa_support.h"
+#include "support/shade_support.h"
 
 namespace tessera {
 namespace {
@@ -64,12 +66,7 @@ struct TiltedTriangle {
         s.materials.push_back(m);
         p.material = 0;
         scene::addMesh(s, p);
-        CameraFlags flags;
-        flags.eye = glm::dvec3(0.0, 0.0, 3.0);
-        flags.target = glm::dvec3(0.0, 0.0, 0.0);
-        flags.yfovDeg = 60.0;
-        flags.znear = 0.5;
-        cam = resolveCamera(s, flags, 96, 72);
+        cam = test::lookingAt({0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, 96, 72, 0.5, 60.0 * M_PI / 180.0);
     }
 };
 
@@ -135,63 +132,17 @@ TEST(ShadeView, BarycentricViewIsTheHitPointsWeightsAndAffineTheWindowImages) {
     EXPECT_GT(largestGap, 0.1);  // the two really differ on this triangle
 }
 
-// A plane z = 0 under one point light, seen from above (shade_test.cpp's LitPlane).
-struct LitPlane {
-    scene::Scene s;
-    scene::Primitive quad = scene::makeGrid(1, 1);  // two triangles, normals +Z
-    scene::Light light;
-    CameraSetup cam;
-    LitPlane() {
-        for (glm::vec3& p : quad.positions) p = p * 4.0f - glm::vec3(2.0f, 2.0f, 0.0f);
-        scene::Material mat;
-        mat.baseColorFactor = {0.6f, 0.3f, 0.2f, 1.0f};
-        mat.metallicFactor = 0.25f;
-        mat.roughnessFactor = 0.5f;  // h = 30
-        mat.emissiveFactor = {0.01f, 0.02f, 0.03f};
-        s.materials.push_back(mat);
-        quad.material = 0;
-        scene::addMesh(s, quad);
-        light.type = scene::LightType::Point;
-        light.color = {1.0f, 0.9f, 0.8f};
-        light.intensity = 3.0f;
-        light.positionWorld = {0.3, -0.2, 1.0};
-        s.lights.push_back(light);
-        CameraFlags flags;
-        flags.eye = glm::dvec3(0.1, 0.2, 3.0);
-        flags.target = glm::dvec3(0.1, 0.2, 0.0);
-        flags.yfovDeg = 50.0;
-        flags.znear = 0.5;
-        cam = resolveCamera(s, flags, 64, 48);
-    }
-    // The lecture notes' terms at point p of the plane, seen from `eye`, in double.
-    glm::dvec3 diffuse(const glm::dvec3& p) const {
-        const glm::dvec3 toL = light.positionWorld - p;
-        const double d = glm::length(toL);
-        const glm::dvec3 rd = glm::dvec3(0.6, 0.3, 0.2) * 0.75, lrad = glm::dvec3(1.0, 0.9, 0.8) * 3.0;
-        return lrad / (d * d) * rd * std::max(0.0, toL.z / d);
-    }
-    glm::dvec3 blinnPhong(const glm::dvec3& p) const {
-        const glm::dvec3 base(0.6, 0.3, 0.2), toL = light.positionWorld - p;
-        const double d = glm::length(toL), h = 2.0 / std::pow(0.25, 2) - 2.0;
-        const glm::dvec3 l = toL / d, e = glm::normalize(cam.eye - p), b = (l + e) / 2.0;
-        const glm::dvec3 rs = glm::mix(glm::dvec3(0.04), base, 0.25), lrad = glm::dvec3(1.0, 0.9, 0.8) * 3.0;
-        glm::dvec3 c = 0.05 * base + glm::dvec3(0.01, 0.02, 0.03) + diffuse(p);
-        if (l.z > 0) c += lrad / (d * d) * rs * std::pow(std::max(0.0, b.z / glm::length(b)), h);
-        return c;
-    }
-};
+using test::LitPlane;  // shade_support.h
 
 TEST(ShadeView, LambertViewIsTheDiffuseTermByHand) {
     const LitPlane plane;
-    const CameraMatrices m = cameraMatrices(plane.cam);
     const Frame f = renderWith(plane.s, plane.cam, {ShadeView::Lambert});
     double worst = 0;
     for (int y = 0; y < plane.cam.height; ++y)
         for (int x = 0; x < plane.cam.width; ++x) {
             const size_t i = f.vb.index(x, y);
             ASSERT_TRUE(f.vb.covered(i));
-            const glm::dvec3 dir = rayThrough(plane.cam, m, x, y);
-            const glm::dvec3 expect = plane.diffuse(plane.cam.eye + dir * (-plane.cam.eye.z / dir.z));
+            const glm::dvec3 expect = plane.diffuse(plane.hitAt(x, y));
             for (int k = 0; k < 3; ++k)
                 worst = std::max(worst, std::abs(f.targets.rgba[i * 4 + k] - expect[k]) / expect[k]);
         }
@@ -203,7 +154,6 @@ TEST(ShadeView, LambertViewIsTheDiffuseTermByHand) {
 // apart, miss the highlight, so the image must differ from Phong's by far more than rounding.
 TEST(ShadeView, GouraudInterpolatesTheVertexColours) {
     const LitPlane plane;
-    const CameraMatrices m = cameraMatrices(plane.cam);
     const Frame gouraud = renderWith(plane.s, plane.cam, {ShadeView::BlinnPhong, ShadingModel::Gouraud});
     const Frame phong = renderWith(plane.s, plane.cam, {});
     double worst = 0, largestGap = 0;
@@ -214,8 +164,7 @@ TEST(ShadeView, GouraudInterpolatesTheVertexColours) {
             const uint32_t prim = gouraud.vb.primId[i];
             glm::dvec3 v[3];
             for (int k = 0; k < 3; ++k) v[k] = glm::dvec3(plane.quad.positions[plane.quad.indices[prim * 3 + k]]);
-            const glm::dvec3 dir = rayThrough(plane.cam, m, x, y);
-            const glm::dvec3 w = weightsOf(plane.cam.eye + dir * (-plane.cam.eye.z / dir.z), v[0], v[1], v[2]);
+            const glm::dvec3 w = weightsOf(plane.hitAt(x, y), v[0], v[1], v[2]);
             const glm::dvec3 expect =
                 w.x * plane.blinnPhong(v[0]) + w.y * plane.blinnPhong(v[1]) + w.z * plane.blinnPhong(v[2]);
             for (int k = 0; k < 3; ++k) {
@@ -243,12 +192,7 @@ TEST(ShadeView, WireframeDrawsEachEdgesLineQuadWithItsEndsColoursInterpolated) {
         p.indices = {0, 1, 2};
         scene::addMesh(obtuse, p);
     }
-    CameraFlags above;
-    above.eye = glm::dvec3(0.0, 0.0, 3.0);
-    above.target = glm::dvec3(0.0, 0.0, 0.0);
-    above.yfovDeg = 30.0;
-    above.znear = 0.5;
-    const CameraSetup obtuseCam = resolveCamera(obtuse, above, 96, 72);
+    const CameraSetup obtuseCam = test::lookingAt({0.0, 0.0, 3.0}, {0.0, 0.0, 0.0}, 96, 72, 0.5, 30.0 * M_PI / 180.0);
     for (const int setup : {0, 1, 2}) {
         const bool headOn = setup == 1;
         const scene::Scene& s = setup == 0 ? tilted.s : setup == 1 ? plane.s : obtuse;
