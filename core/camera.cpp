@@ -126,6 +126,7 @@ CameraSetup resolveCamera(const scene::Scene& scene, const CameraFlags& flags, i
     if (flags.zfar) cam.zfar = std::isfinite(*flags.zfar) && *flags.zfar > 0.0 ? *flags.zfar : 0.0;
     if (flags.orthographic) cam.projection = scene::Projection::Orthographic;
     if (flags.ymag) cam.ymag = *flags.ymag;
+    if (flags.lineWidth) cam.lineWidth = *flags.lineWidth;
     if (flags.any() && !flags.cameraIndex) cam.source = cam.source == "auto" ? "flags+auto" : "flags";
 
     const glm::dvec3 fwd = cam.target - cam.eye;
@@ -141,6 +142,8 @@ CameraSetup resolveCamera(const scene::Scene& scene, const CameraFlags& flags, i
         throw std::invalid_argument("camera: yfov must lie strictly between 0 and 180 degrees");
     if (cam.projection == scene::Projection::Orthographic && !(cam.ymag > 0.0))
         throw std::invalid_argument("camera: ymag must be positive");
+    if (!(cam.lineWidth > 0.0 && cam.lineWidth <= 1024.0))
+        throw std::invalid_argument("camera: the line width must be in (0, 1024] pixels");
     if (warnings) warnIfOutsideDepthRange(scene, cam, *warnings);
     return cam;
 }

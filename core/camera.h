@@ -24,6 +24,7 @@ struct CameraFlags {
     std::optional<int> cameraIndex;              // --camera N
     bool orthographic = false;                   // --ortho (uses --ymag)
     std::optional<double> ymag;
+    std::optional<double> lineWidth;             // --line-width PX (not a camera change)
     bool any() const {
         return eye || target || up || yfovDeg || znear || zfar || cameraIndex || orthographic || ymag;
     }
@@ -38,6 +39,7 @@ struct CameraSetup {
     double znear = 0.1;
     double zfar = 0.0;                // 0 = infinite
     int width = 1920, height = 1080;
+    double lineWidth = 1.0;           // pixels: the width of line primitives' quads (scene.h)
     std::string source;               // "flags", "camera N (name)", "auto"
 
     bool infiniteFar() const { return !(zfar > 0.0) || std::isinf(zfar); }

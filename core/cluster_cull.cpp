@@ -107,8 +107,11 @@ ClusterCulling buildClusterCulling(const scene::Scene& scene, const TriangleOrde
     c.order = order;
     c.perPrimitive.resize(scene.primitives.size());
     std::vector<bool> wanted(scene.primitives.size(), false);
+    // Not line primitives: their quads are built per frame, and their object-space
+    // triangles have no area (scene.h), so no bound of them says anything.
     for (const scene::Draw& d : scene.draws)
-        if (!scene.materialOf(d).doubleSided) wanted[d.primitive] = true;
+        if (!scene.materialOf(d).doubleSided && scene.primitives[d.primitive].lineSegments == 0)
+            wanted[d.primitive] = true;
     for (size_t p = 0; p < scene.primitives.size(); ++p)
         if (wanted[p]) c.perPrimitive[p] = clusterBoundsOf(scene.primitives[p], order ? order->of(p) : nullptr);
     return c;

@@ -13,6 +13,7 @@
 #include "core/barycentrics.h"
 #include "core/blinn_phong.h"
 #include "core/facing.h"
+#include "core/line_quad.h"
 #include "scene/material.h"
 
 namespace tessera {
@@ -169,6 +170,37 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
 
     const bool perspective = g.camera.projection == scene::Projection::Perspective;
     glm::vec3 rgb(0.0f);
+    if (prim.lineSegments) {
+        // A line is unlit (it has no normal): its base colour, COLOR_0 (and the texture
+        // coordinates) interpolated along it at the pixel's place (line_quad.h: the lecture
+        // notes' line of interpolated colour), plus its emitted colour. Its quad faces the
+        // eye, and so does the normal of its layers.
+        const uint32_t k = primId / 2, ea = 4 * k, eb = 4 * k + 2;
+        const glm::dmat4 objectToClip = g.matrices.worldToClip * draw.world;
+        const auto clipOf = [&](uint32_t v) { return objectToClip * glm::dvec4(glm::dvec3(prim.positions[v]), 1.0); };
+        const float sb = float(lineParameterAt(clipOf(ea), clipOf(eb), g.camera.znear, g.camera.width,
+                                               g.camera.height, glm::dvec2(x + 0.5, y + 0.5)));
+        const float sa = 1.0f - sb;
+        scene::SurfaceAttributes along;
+        for (int set = 0; set < 2; ++set) {
+            const std::vector<glm::vec2>& uvs = set == 0 ? prim.uv0 : prim.uv1;
+            if (!uvs.empty() && scene::materialUsesUv(material, set)) along.uv[set] = sa * uvs[ea] + sb * uvs[eb];
+        }
+        if (!prim.colors.empty()) along.color = sa * prim.colors[ea] + sb * prim.colors[eb];
+        const scene::SurfaceReflectance line = scene::evaluateMaterial(scene, material, along);
+        out.normal = -g.forward;
+        out.albedo = line.ambient;
+        const glm::vec3 lineColour = line.ambient + line.emitted;  // r_ambient is the base colour
+        switch (options.view) {
+            case ShadeView::Pixel:
+                rgb = {(float(x) + 0.5f) / float(g.camera.width), (float(y) + 0.5f) / float(g.camera.height), 0.0f};
+                break;
+            case ShadeView::Barycentric: rgb = {b0, b1, b2}; break;
+            default: rgb = lineColour; break;
+        }
+        out.rgb = {finiteOrClamped(rgb.x), finiteOrClamped(rgb.y), finiteOrClamped(rgb.z)};
+        return out;
+    }
     switch (options.view) {
         case ShadeView::Pixel:
             rgb = {(float(x) + 0.5f) / float(g.camera.width), (float(y) + 0.5f) / float(g.camera.height), 0.0f};

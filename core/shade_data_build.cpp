@@ -130,7 +130,8 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
                    (mat.doubleSided ? kDrawDoubleSided : 0u);
         // The views and models other than the contract's are the scalar reference's alone
         // (shade_view.h): for looking at the pipeline, not for speed.
-        if (!shading.isDefault()) sd.flags |= kDrawScalarPath;
+        // Line primitives (unlit, scene.h) likewise: the kernel lights every lane it shades.
+        if (!shading.isDefault() || prim.lineSegments) sd.flags |= kDrawScalarPath;
         allFlags |= sd.flags;
         scaleToUnitRange<9>(&g.draws[d].normalToWorldExact[0][0], sd.normalToWorld);
         vertices += prim.positions.size();

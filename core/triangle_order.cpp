@@ -104,6 +104,7 @@ TriangleOrders spatialOrders(const scene::Scene& scene, bool always) {
     // Primitives one after another, each sorted on the pool (one big mesh is the common case).
     for (size_t p = 0; p < scene.primitives.size(); ++p) {
         const scene::Primitive& prim = scene.primitives[p];
+        if (prim.lineSegments) continue;  // kept in segment order: primId 2k, 2k + 1 is segment k
         TriangleOrder order = spatialOrderOf(prim);
         if (order.empty()) continue;
         if (!always) {

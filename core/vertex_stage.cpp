@@ -4,6 +4,8 @@
 // Main thread drives it; the per-draw vertex loops run on the TBB pool.
 #include "core/vertex_stage.h"
 
+#include "core/line_quad.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -142,7 +144,8 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
         // In double, then rounded once: a float matrix on float positions 1e6 m from the
         // origin loses ~0.6 px; this keeps every clip coordinate within one rounding.
         objectToClip[d] = g.matrices.worldToClip * draw.world;
-        if (boxes && draw.primitive < boxes->size())
+        // A line primitive's box holds its segments, not its quads: no whole-draw test.
+        if (boxes && draw.primitive < boxes->size() && scene.primitives[draw.primitive].lineSegments == 0)
             g.insideView[d] =
                 boxInsideView((*boxes)[draw.primitive], objectToClip[d], planes, camera.width, camera.height);
         const scene::Primitive& prim = scene.primitives[draw.primitive];
@@ -180,6 +183,35 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
     // common case), which lets the front end's classifier skip reading them.
     g.outcodeUnion.assign(scene.draws.size(), 0);
     for (size_t r = 0; r < vertexRanges.size(); ++r) g.outcodeUnion[vertexRanges[r].draw] |= rangeCodes[r];
+
+    // Line primitives: each segment's corners, transformed above as copies of its two ends,
+    // moved apart into its line quad (line_quad.h), then classified and snapped again.
+    for (size_t d = 0; d < scene.draws.size(); ++d) {
+        const scene::Primitive& prim = scene.primitives[scene.draws[d].primitive];
+        if (prim.lineSegments == 0) continue;
+        const std::span<glm::vec4> clip = g.posClip[d];
+        uint32_t codes = 0;
+        for (size_t k = 0; k < prim.lineSegments; ++k) {
+            glm::dvec4 corners[4];
+            lineQuadCorners(glm::dvec4(clip[4 * k]), glm::dvec4(clip[4 * k + 2]), camera.znear, camera.width,
+                            camera.height, camera.lineWidth, scene.draws[d].mirrored, corners);
+            for (size_t c = 0; c < 4; ++c) {
+                const size_t v = 4 * k + c;
+                clip[v] = glm::vec4(corners[c]);
+                // transform_isa.cpp's transformOne, for a vertex given in clip space.
+                uint32_t code = clipOutcode(clip[v], planes);
+                SubpixelXY snapped{0, 0};
+                if (!(code & kOutUnsnappable) &&
+                    !snapToSubpixel(clipToWindow(clip[v].x, clip[v].y, clip[v].w, camera.width, camera.height), snapped))
+                    code |= kOutUnsnappable;
+                if (code & kOutUnsnappable) snapped = SubpixelXY{0, 0};
+                g.outcode[d][v] = code;
+                g.snapped[d][v] = snapped;
+                codes |= code;
+            }
+        }
+        g.outcodeUnion[d] = codes;
+    }
 
     if (facingTable == FacingTable::Every) fillFacing(scene, g, &kernel);
 }

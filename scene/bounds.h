@@ -12,7 +12,8 @@ namespace tessera::scene {
 
 /// World-space box of every vertex of every drawn triangle primitive: float32 of the
 /// double-precision world matrix times the position. Primitives without indices draw
-/// nothing and are left out.
+/// nothing and are left out, and so are line primitives (the contract's box is of
+/// triangle primitives).
 struct Bounds {
     glm::vec3 min{0.0f}, max{0.0f};
     bool empty = true;

@@ -7,6 +7,8 @@
 // Runs on the caller's thread; nothing is shared between calls.
 #include "scene/gltf_loader.h"
 
+#include "scene/line_primitive.h"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -918,7 +920,7 @@ private:
         const tg::Primitive& p = model_.meshes[mesh].primitives[prim];
         const std::string where =
             "mesh " + std::to_string(mesh) + " primitive " + std::to_string(prim);
-        if (p.mode < TINYGLTF_MODE_TRIANGLES) return kSkippedPointsLines;
+        if (p.mode == TINYGLTF_MODE_POINTS) return kSkippedPointsLines;
         const auto position = p.attributes.find("POSITION");
         if (position == p.attributes.end()) return kSkippedNoPosition;
 
@@ -944,16 +946,38 @@ private:
             decodeVectors<4>(a, out.colors, glm::vec4(0.0f, 0.0f, 0.0f, 1.0f));
             requireFinite<4>(a, out.colors);
         }
-        out.indices = triangleList(p, where, uint32_t(out.positions.size()));
+        if (p.mode >= TINYGLTF_MODE_TRIANGLES)
+            out.indices = triangleList(p, where, uint32_t(out.positions.size()));
+        else
+            out = lineQuadsOf(p, where, out);
         if (p.material >= 0) out.material = materialFor(p.material);
         scene_.primitives.push_back(std::move(out));
         return int32_t(scene_.primitives.size() - 1);
     }
 
-    // The primitive's vertex sequence (its indices, or 0..n-1) expanded to a triangle list
-    // in glTF's order, so that triangle i is primId i (conventions.md "Triangles").
-    std::vector<uint32_t> triangleList(const tg::Primitive& p, const std::string& where,
-                                       uint32_t vertices) {
+    // A line primitive's segments in glTF's order (LINES: pairs; LINE_STRIP: each vertex to
+    // the next; LINE_LOOP: the strip and the last vertex back to the first), each made the
+    // four corners and two triangles of its line quad (scene.h Primitive::lineSegments).
+    // The corners copy their end's attributes; a line has no normals (it is unlit).
+    Primitive lineQuadsOf(const tg::Primitive& p, const std::string& where, const Primitive& out) {
+        const std::vector<uint32_t> sequence = vertexSequence(p, uint32_t(out.positions.size()));
+        const size_t n = sequence.size();
+        std::vector<std::pair<uint32_t, uint32_t>> segments;
+        if (p.mode == TINYGLTF_MODE_LINE) {
+            if (n % 2 != 0)
+                warnOnce(where + ": LINES with " + std::to_string(n) + " vertices, not a multiple of 2; the last is ignored");
+            for (size_t i = 0; i + 1 < n; i += 2) segments.emplace_back(sequence[i], sequence[i + 1]);
+        } else if (n >= 2) {
+            for (size_t i = 0; i + 1 < n; ++i) segments.emplace_back(sequence[i], sequence[i + 1]);
+            if (p.mode == TINYGLTF_MODE_LINE_LOOP) segments.emplace_back(sequence[n - 1], sequence[0]);
+        }
+        chargeGeometry(uint64_t(segments.size()) * (4 * (12 + 16 + 8 + 8) + 24));
+        return tessera::scene::makeLineQuads(out, segments);  // line_primitive.h
+    }
+
+    // The primitive's vertex sequence: its indices (each checked against the vertex count),
+    // or 0..n-1.
+    std::vector<uint32_t> vertexSequence(const tg::Primitive& p, uint32_t vertices) {
         std::vector<uint32_t> sequence;
         if (p.indices >= 0) {
             const tg::Accessor& a = model_.accessors[size_t(p.indices)];
@@ -973,6 +997,14 @@ private:
             sequence.resize(vertices);
             for (uint32_t i = 0; i < vertices; ++i) sequence[i] = i;
         }
+        return sequence;
+    }
+
+    // The primitive's vertex sequence expanded to a triangle list in glTF's order, so that
+    // triangle i is primId i (conventions.md "Triangles").
+    std::vector<uint32_t> triangleList(const tg::Primitive& p, const std::string& where,
+                                       uint32_t vertices) {
+        std::vector<uint32_t> sequence = vertexSequence(p, vertices);
         const size_t n = sequence.size();
         std::vector<uint32_t> list;
         if (p.mode == TINYGLTF_MODE_TRIANGLES) {
@@ -1283,7 +1315,7 @@ private:
     void addFeatureWarnings() {
         if (skippedPointsLines_ > 0)
             warnOnce(std::to_string(skippedPointsLines_) +
-                     " primitive instances in modes 0-3 (points, lines) are not drawn");
+                     " primitive instances in mode 0 (points) are not drawn");
         if (skippedNoPosition_ > 0)
             warnOnce(std::to_string(skippedNoPosition_) +
                      " primitive instances have no POSITION and are not drawn");

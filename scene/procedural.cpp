@@ -186,6 +186,28 @@ Scene makeDemoScene() {
     return s;
 }
 
+Scene makeAxesScene() {
+    Scene s;
+    s.sourcePath = "builtin:axes";
+    Primitive ends;
+    ends.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    ends.colors = {{1, 1, 1, 1}, {1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1}};
+    Material unlit;  // lines show their base colour times COLOR_0
+    unlit.baseColorFactor = {1, 1, 1, 1};
+    s.materials.push_back(unlit);
+    ends.material = 0;
+    addMesh(s, makeLineQuads(ends, {{0, 1}, {0, 2}, {0, 3}}));
+    addMesh(s, makeCube(), glm::translate(glm::dmat4(1.0), glm::dvec3(0.8, 0.25, -0.6)) * glm::scale(glm::dmat4(1.0), glm::dvec3(0.5)));
+    // Its own camera: the contract's framing would see the cube alone (its box leaves the
+    // line primitives out).
+    Camera view;
+    view.name = "axes";
+    view.znear = 0.05;
+    view.world = glm::inverse(glm::lookAt(glm::dvec3(2.2, 1.7, 2.9), glm::dvec3(0.45, 0.45, 0.45), glm::dvec3(0, 1, 0)));
+    s.cameras.push_back(view);
+    return s;
+}
+
 Scene makeBuiltinScene(const std::string& name) {
     auto count = [&](const std::string& prefix) -> long {
         if (name.rfind(prefix, 0) != 0) return -1;
@@ -200,6 +222,7 @@ Scene makeBuiltinScene(const std::string& name) {
     s.sourcePath = "builtin:" + name;
     long n;
     if (name == "demo") return makeDemoScene();
+    if (name == "axes") return makeAxesScene();
     if (name == "cube") {
         addMesh(s, makeCube());
     } else if ((n = count("sphere:")) > 0) {
@@ -215,7 +238,7 @@ Scene makeBuiltinScene(const std::string& name) {
         addMesh(s, makeGrid(side, side, 0.5f));
     } else {
         throw std::invalid_argument("unknown builtin scene '" + name +
-                                    "' (demo, cube, sphere:N, heightfield:N, fan:N, grid:N)");
+                                    "' (demo, axes, cube, sphere:N, heightfield:N, fan:N, grid:N)");
     }
     return s;
 }

@@ -5,10 +5,12 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "scene/line_primitive.h"  // makeLineQuads, for built-in scenes of lines
 #include "scene/scene.h"
 
 namespace tessera::scene {
@@ -28,10 +30,14 @@ Primitive makeFan(int count);
 /// Height field of nx x ny quads over [-1, 1]^2 (y up), smooth bumps.
 Primitive makeHeightField(int nx, int ny);
 
+/// The axes: the unit segments from the origin along +X, +Y, +Z, each white at the origin
+/// and red, green or blue at its end, and a cube of edge 0.5 at (1, 1, 1) (for depth).
+Scene makeAxesScene();
+
 /// The demo scene: a few spheres and a box on a floor, three lights of every kind.
 Scene makeDemoScene();
 
-/// Built-in scenes by name ("demo", "sphere:N" with N triangles, "heightfield:N",
+/// Built-in scenes by name ("demo", "axes", "sphere:N" with N triangles, "heightfield:N",
 /// "cube", "fan:N", "grid:N"), for `tessera render builtin:NAME`. Throws
 /// std::invalid_argument for an unknown name.
 Scene makeBuiltinScene(const std::string& name);

@@ -26,6 +26,13 @@ struct Primitive {
     std::vector<glm::vec4> colors;     // COLOR_0, linear RGBA (RGB files get A = 1)
     std::vector<uint32_t> indices;     // 3 per triangle; triangle i is primId i
     int32_t material = -1;             // index into Scene::materials, -1 = glTF default
+    // A line primitive (glTF modes 1-3) when > 0: segment k is drawn as the lecture notes'
+    // line quad of CameraSetup::lineWidth pixels, vertices 4k, 4k + 1 at its first end and
+    // 4k + 2, 4k + 3 at its second (each a copy of that end's attributes, no normals) and
+    // triangles 2k = (4k, 4k+1, 4k+2), 2k + 1 = (4k, 4k+2, 4k+3). Stage 1 moves the corners
+    // apart in window space every frame (vertex_stage.h lineQuadCorners); primId 2k or
+    // 2k + 1 is segment k.
+    uint32_t lineSegments = 0;
 
     uint32_t triangleCount() const { return uint32_t(indices.size() / 3); }
 };

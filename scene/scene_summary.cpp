@@ -75,6 +75,9 @@ std::string describeScene(const Scene& scene) {
          " (instIds handed out: " + std::to_string(scene.instanceCount) + ")");
     line("primitives: " + std::to_string(scene.primitives.size()));
     line("triangles: " + std::to_string(scene.triangleCount()));
+    uint64_t segments = 0;
+    for (const Draw& d : scene.draws) segments += scene.primitives[d.primitive].lineSegments;
+    if (segments) line("line segments: " + std::to_string(segments) + " (2 of the triangles each, their line quads)");
     line("vertices: " + std::to_string(vertices));
 
     line("materials: " + std::to_string(scene.materials.size()));

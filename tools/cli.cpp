@@ -113,7 +113,12 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
         else if (a == "--shading") o.render.shading.model = parseChoice<ShadingModel>(a, value(), kModelNames);
         else if (a == "--interpolation")
             o.render.shading.interpolation = parseChoice<Interpolation>(a, value(), kInterpolationNames);
-        else if (a == "--wireframe") {
+        else if (a == "--line-width") {
+            const double w = parseNumber(a, value());
+            if (!(w > 0.0 && w <= 1024.0))
+                throw UsageError(a + ": expected a width in pixels in (0, 1024], got '" + argv[i] + "'");
+            o.camera.lineWidth = w;
+        } else if (a == "--wireframe") {
             const double w = parseNumber(a, value());
             if (!(w > 0.0 && w <= 1024.0))
                 throw UsageError(a + ": expected a line width in pixels in (0, 1024], got '" + argv[i] + "'");

@@ -6,6 +6,8 @@
 // that looks up the shared facing rule. Called by render/validate and the golden tests.
 #include "tools/embree_visibility.h"
 
+#include "core/line_quad.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -111,6 +113,28 @@ EmbreeReference::EmbreeReference(const scene::Scene& scene, const FrameGeometry&
             vertices[3 * i] = float(v.x);
             vertices[3 * i + 1] = float(v.y);
             vertices[3 * i + 2] = float(v.z);
+        }
+        // A line primitive's quads (scene.h), built by the shared rule (line_quad.h) from
+        // this double-precision transform of their ends, not from raster's float corners.
+        if (prim.lineSegments) {
+            // Clip z is the view depth for both projections (camera.cpp cameraMatrices), so
+            // viewToClip has no inverse, and a clip point's view point is
+            // (x / scaleX, y / scaleY, -z).
+            const CameraMatrices& m = g.matrices;
+            for (size_t k = 0; k < prim.lineSegments; ++k) {
+                const auto end = [&](size_t i) {
+                    return g.matrices.viewToClip * (objectToView * glm::dvec4(glm::dvec3(prim.positions[i]), 1.0));
+                };
+                glm::dvec4 corners[4];
+                lineQuadCorners(end(4 * k), end(4 * k + 2), g.camera.znear, W, H, g.camera.lineWidth, draw.mirrored,
+                                corners);
+                for (size_t c = 0; c < 4; ++c) {
+                    float* v = &vertices[3 * (4 * k + c)];
+                    v[0] = float(corners[c].x / m.scaleX);
+                    v[1] = float(corners[c].y / m.scaleY);
+                    v[2] = float(-corners[c].z);
+                }
+            }
         }
         // The primitive's triangle list as it is: degenerate triangles keep their primId.
         unsigned* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(

@@ -36,7 +36,7 @@ const char* kUsage =
     "           only over frames)\n"
     "SCENE is a .gltf/.glb file or builtin:NAME (demo, cube, sphere:N, heightfield:N, fan:N, grid:N).\n"
     "camera flags: --eye x,y,z --target x,y,z --up x,y,z --yfov DEG --znear N --zfar F\n"
-    "              --camera N --ortho --ymag M\n";
+    "              --camera N --ortho --ymag M --line-width PX (glTF lines' quads, default 1)\n";
 
 }  // namespace
 

@@ -459,6 +459,62 @@ TEST_F(GltfLoaderTest, IndexedTriangleStripFollowsGltfOrder) {
     EXPECT_EQ(indicesOf(load(b)), (std::vector<uint32_t>{4, 3, 2, 3, 1, 2, 2, 1, 0}));
 }
 
+// Lines (modes 1-3) become line quads (scene.h Primitive::lineSegments): segment k's ends
+// copied to vertices 4k, 4k+1 and 4k+2, 4k+3 with their colours, two triangles a segment,
+// in glTF's segment order; an index out of range is refused as for triangles.
+TEST_F(GltfLoaderTest, LineModesBecomeLineQuadsInGltfOrder) {
+    GltfBuilder b;
+    const int pos = b.positions(kFivePoints);
+    std::vector<glm::vec4> colours;
+    for (int i = 0; i < 5; ++i) colours.push_back({0.1f * i, 0.2f, 0.3f, 1.0f});
+    const int col = b.accessor(b.view(colours), kFloat, colours.size(), "VEC4");
+    const int idx = b.indices(std::vector<uint16_t>{4, 0, 2}, kShort);
+    b.mesh(json::array({{{"attributes", {{"POSITION", pos}, {"COLOR_0", col}}}, {"mode", 1}},   // LINES
+                        {{"attributes", {{"POSITION", pos}}}, {"mode", 3}},                       // LINE_STRIP
+                        {{"attributes", {{"POSITION", pos}}}, {"mode", 2}},                       // LINE_LOOP
+                        {{"attributes", {{"POSITION", pos}}}, {"indices", idx}, {"mode", 3}}}));  // indexed strip
+    b.node({{"mesh", 0}});
+    b.scene({0});
+    const Scene s = load(b);
+    ASSERT_EQ(s.draws.size(), 4u);
+    const std::vector<std::vector<std::pair<int, int>>> expected = {
+        {{0, 1}, {2, 3}},                  // LINES: pairs, the fifth vertex ignored
+        {{0, 1}, {1, 2}, {2, 3}, {3, 4}},  // LINE_STRIP
+        {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {4, 0}},  // LINE_LOOP: back to the first
+        {{4, 0}, {0, 2}}};                 // by its indices
+    for (size_t d = 0; d < 4; ++d) {
+        const Primitive& p = s.primitives[s.draws[d].primitive];
+        ASSERT_EQ(p.lineSegments, expected[d].size()) << d;
+        ASSERT_EQ(p.triangleCount(), 2 * expected[d].size()) << d;
+        ASSERT_EQ(p.positions.size(), 4 * expected[d].size()) << d;
+        EXPECT_TRUE(p.normals.empty());
+        for (size_t k = 0; k < expected[d].size(); ++k) {
+            const auto [a, e] = expected[d][k];
+            for (size_t c = 0; c < 4; ++c) {
+                const int end = c < 2 ? a : e;
+                EXPECT_EQ(p.positions[4 * k + c], kFivePoints[size_t(end)]) << d << " " << k << " " << c;
+                if (d == 0) {
+                    EXPECT_EQ(p.colors[4 * k + c], colours[size_t(end)]);
+                }
+            }
+            const uint32_t q = uint32_t(4 * k);
+            EXPECT_EQ(std::vector<uint32_t>(p.indices.begin() + long(6 * k), p.indices.begin() + long(6 * k + 6)),
+                      (std::vector<uint32_t>{q, q + 1, q + 2, q, q + 2, q + 3}));
+        }
+    }
+    std::string warnings;
+    for (const std::string& w : s.warnings) warnings += w + "\n";
+    EXPECT_NE(warnings.find("LINES with 5 vertices"), std::string::npos) << warnings;
+
+    GltfBuilder bad;
+    const int badPos = bad.positions(kFivePoints);
+    const int badIdx = bad.indices(std::vector<uint16_t>{0, 5}, kShort);
+    bad.mesh(json::array({{{"attributes", {{"POSITION", badPos}}}, {"indices", badIdx}, {"mode", 1}}}));
+    bad.node({{"mesh", 0}});
+    bad.scene({0});
+    expectLoadError(bad.gltf(), "index value 5 at element 1");
+}
+
 TEST_F(GltfLoaderTest, TriangleFanFollowsGltfOrder) {
     GltfBuilder b;
     const int pos = b.positions(kFivePoints);
@@ -673,7 +729,7 @@ TEST_F(GltfLoaderTest, NegativeDeterminantMirrors) {
     for (const Draw& d : s.draws) EXPECT_EQ(d.primitive, 0u);
 }
 
-TEST_F(GltfLoaderTest, SkippedPrimitivesConsumeInstIds) {
+TEST_F(GltfLoaderTest, SkippedPrimitivesConsumeInstIdsAndLinesAreDrawn) {
     GltfBuilder b;
     const int pos = b.positions({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
     const int nrm =
@@ -688,17 +744,21 @@ TEST_F(GltfLoaderTest, SkippedPrimitivesConsumeInstIds) {
     b.scene({0});
     const Scene s = load(b);
     EXPECT_EQ(s.instanceCount, 10u);
-    ASSERT_EQ(s.draws.size(), 4u);
+    ASSERT_EQ(s.draws.size(), 6u);  // the lines are drawn (as line quads), the points not
     EXPECT_EQ(s.draws[0].instId, 0u);
-    EXPECT_EQ(s.draws[1].instId, 4u);
-    EXPECT_EQ(s.draws[2].instId, 5u);
-    EXPECT_EQ(s.draws[3].instId, 9u);
-    EXPECT_EQ(s.draws[2].world[3].z, 1.0);
-    EXPECT_EQ(s.draws[0].primitive, s.draws[2].primitive);
-    EXPECT_EQ(s.primitives.size(), 2u);
+    EXPECT_EQ(s.draws[1].instId, 2u);
+    EXPECT_EQ(s.draws[2].instId, 4u);
+    EXPECT_EQ(s.draws[3].instId, 5u);
+    EXPECT_EQ(s.draws[4].instId, 7u);
+    EXPECT_EQ(s.draws[5].instId, 9u);
+    EXPECT_EQ(s.draws[3].world[3].z, 1.0);
+    EXPECT_EQ(s.draws[0].primitive, s.draws[3].primitive);
+    EXPECT_EQ(s.primitives.size(), 3u);
+    EXPECT_EQ(s.primitives[s.draws[1].primitive].lineSegments, 1u);  // LINES of 3 vertices
     std::string warnings;
     for (const std::string& w : s.warnings) warnings += w + "\n";
-    EXPECT_NE(warnings.find("4 primitive instances in modes 0-3"), std::string::npos) << warnings;
+    EXPECT_NE(warnings.find("2 primitive instances in mode 0 (points)"), std::string::npos) << warnings;
+    EXPECT_NE(warnings.find("LINES with 3 vertices"), std::string::npos) << warnings;
     EXPECT_NE(warnings.find("2 primitive instances have no POSITION"), std::string::npos)
         << warnings;
 }

@@ -127,6 +127,25 @@ TEST_F(ValidateCommand, EveryViewAndModelValidates) {
     EXPECT_GT(covered, 100);
 }
 
+// Line primitives (builtin:axes: three coloured segments and a cube): the Embree reference
+// builds its own line quads from its double-precision transform (line_quad.h), and the two
+// agree by the contract, head-on, orthographic, thin, and with the eye among the lines so
+// that a segment crosses the near plane.
+TEST_F(ValidateCommand, LinesValidateAgainstTheRayCaster) {
+    for (const char* flags : {"--line-width 3", "--line-width 0.5", "--line-width 6 --ortho --ymag 1.5",
+                              "--line-width 3 --eye -0.5,0.3,0.4 --target 1,0,0 --znear 0.05",
+                              "--line-width 4 --eye 0.3,0.2,1.5 --target 0.2,0.1,-1 --znear 0.05"}) {
+        const Result r = runTessera(std::string("validate builtin:axes --width 200 --height 150 --json ") + flags);
+        ASSERT_EQ(r.exitCode, 0) << flags << "\n" << r.out;
+        const nlohmann::json j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(j["unexplained"].get<uint64_t>(), 0u) << flags;
+        EXPECT_EQ(j["colourMismatches"].get<uint64_t>(), 0u) << flags;
+        EXPECT_GT(j["agree"].get<uint64_t>(), 0u) << flags;
+    }
+    EXPECT_EQ(runTessera("render builtin:axes -o never.png --line-width 0 2>/dev/null").exitCode, 2);
+    EXPECT_FALSE(std::filesystem::exists("never.png"));
+}
+
 TEST_F(ValidateCommand, CompareOfTheTwoBackendsPasses) {
     const std::string a = tempPath("raster.exr"), b = tempPath("raycast.exr");
     ASSERT_EQ(runTessera("render builtin:demo --width 240 --height 136 -q -o '" + a + "'").exitCode, 0);
