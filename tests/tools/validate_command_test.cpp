@@ -92,6 +92,18 @@ TEST_F(ValidateCommand, TextReportAndUsageErrors) {
     EXPECT_EQ(runTessera("bench builtin:sphere:2000 --width 64 --height 48 --frames 1 --cluster-culling off -q").exitCode, 0);
 }
 
+// `validate ARGS --json`, which must pass by the contract (exit 0, no unexplained mismatch,
+// no colour difference on an agreeing pixel): its report, or null after a failure.
+nlohmann::json validatedReport(const std::string& args) {
+    const Result r = runTessera("validate " + args + " --json");
+    EXPECT_EQ(r.exitCode, 0) << args << "\n" << r.out;
+    if (r.exitCode != 0) return nullptr;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["unexplained"].get<uint64_t>(), 0u) << args;
+    EXPECT_EQ(j["colourMismatches"].get<uint64_t>(), 0u) << args;
+    return j;
+}
+
 // The debug views, shading models and wireframe (core/shade_view.h) through the command line: the
 // ray caster shades through the same scalar reference, so each still validates with no
 // colour difference on an agreeing pixel; and a bad name is a usage error.
@@ -99,12 +111,9 @@ TEST_F(ValidateCommand, EveryViewAndModelValidates) {
     for (const char* flags : {"--view lambert", "--view pixel", "--view barycentric", "--shading gouraud",
                               "--view lambert --shading gouraud", "--interpolation affine", "--wireframe 1.5",
                               "--view barycentric --wireframe 3"}) {
-        const Result r = runTessera(std::string("validate builtin:demo --width 160 --height 90 --json ") + flags);
-        ASSERT_EQ(r.exitCode, 0) << flags << "\n" << r.out;
-        const nlohmann::json j = nlohmann::json::parse(r.out);
-        EXPECT_EQ(j["unexplained"].get<uint64_t>(), 0u) << flags;
-        EXPECT_EQ(j["colourMismatches"].get<uint64_t>(), 0u) << flags;
-        EXPECT_GT(j["agree"].get<uint64_t>(), 160u * 90u / 3) << flags;
+        const nlohmann::json j = validatedReport(std::string("builtin:demo --width 160 --height 90 ") + flags);
+        if (j.is_null()) continue;
+        EXPECT_GT(j["agreeCovered"].get<uint64_t>(), 160u * 90u / 3) << flags;
     }
     EXPECT_EQ(runTessera("render builtin:cube -o never.png --view normals 2>/dev/null").exitCode, 2);
     EXPECT_EQ(runTessera("render builtin:cube -o never.png --shading flat 2>/dev/null").exitCode, 2);
@@ -135,12 +144,9 @@ TEST_F(ValidateCommand, LinesValidateAgainstTheRayCaster) {
     for (const char* flags : {"--line-width 3", "--line-width 0.5", "--line-width 6 --ortho --ymag 1.5",
                               "--line-width 3 --eye -0.5,0.3,0.4 --target 1,0,0 --znear 0.05",
                               "--line-width 4 --eye 0.3,0.2,1.5 --target 0.2,0.1,-1 --znear 0.05"}) {
-        const Result r = runTessera(std::string("validate builtin:axes --width 200 --height 150 --json ") + flags);
-        ASSERT_EQ(r.exitCode, 0) << flags << "\n" << r.out;
-        const nlohmann::json j = nlohmann::json::parse(r.out);
-        EXPECT_EQ(j["unexplained"].get<uint64_t>(), 0u) << flags;
-        EXPECT_EQ(j["colourMismatches"].get<uint64_t>(), 0u) << flags;
-        EXPECT_GT(j["agree"].get<uint64_t>(), 0u) << flags;
+        const nlohmann::json j = validatedReport(std::string("builtin:axes --width 200 --height 150 ") + flags);
+        if (j.is_null()) continue;
+        EXPECT_GT(j["agreeCovered"].get<uint64_t>(), 0u) << flags;
     }
     EXPECT_EQ(runTessera("render builtin:axes -o never.png --line-width 0 2>/dev/null").exitCode, 2);
     EXPECT_FALSE(std::filesystem::exists("never.png"));
