@@ -11,6 +11,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/snap.h"
+
 namespace tessera {
 
 /// The planes a frame clips against, fixed per frame.
@@ -43,6 +45,19 @@ enum ClipOutcode : uint32_t {
     kClipMask = kOutNear | kOutFar | kOutGuard | kOutUnsnappable,
 };
 uint32_t clipOutcode(const glm::vec4& posClip, const ClipPlanes& planes);
+
+/// Stage 1's per-vertex decision for a clip-space vertex: its outcode, and its snapped
+/// window position (kOutUnsnappable added where snapping fails; (0, 0) where unsnappable).
+/// The transform kernels' scalar tail and the line quads' corners (vertex_stage.cpp).
+inline uint32_t outcodeAndSnap(const glm::vec4& c, const ClipPlanes& planes, int width, int height,
+                               SubpixelXY& snapped) {
+    uint32_t code = clipOutcode(c, planes);
+    snapped = SubpixelXY{0, 0};
+    if (!(code & kOutUnsnappable) && !snapToSubpixel(clipToWindow(c.x, c.y, c.w, width, height), snapped))
+        code |= kOutUnsnappable;
+    if (code & kOutUnsnappable) snapped = SubpixelXY{0, 0};
+    return code;
+}
 
 inline constexpr int kMaxClipVertices = 3 + 6;  // each plane adds at most one vertex
 

@@ -126,6 +126,50 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
                              eyeRelativeFromClip(g.eyeFromClip, clip[i[2]])};
     const glm::vec3 p = b0 * pv[0] + b1 * pv[1] + b2 * pv[2];
 
+    const scene::Material& material = scene.materialOf(draw);
+    // The attributes the material reads, at weights b (the pixel's, or a vertex's).
+    const auto reflectance = [&](float w0, float w1, float w2) {
+        scene::SurfaceAttributes attributes;
+        for (int set = 0; set < 2; ++set) {
+            const std::vector<glm::vec2>& uvs = set == 0 ? prim.uv0 : prim.uv1;
+            if (!uvs.empty() && scene::materialUsesUv(material, set))
+                attributes.uv[set] = w0 * uvs[i[0]] + w1 * uvs[i[1]] + w2 * uvs[i[2]];
+        }
+        if (!prim.colors.empty())
+            attributes.color = w0 * prim.colors[i[0]] + w1 * prim.colors[i[1]] + w2 * prim.colors[i[2]];
+        return scene::evaluateMaterial(scene, material, attributes);
+    };
+    // The debug views that show where the pixel is, not what it shows.
+    const auto debugView = [&](glm::vec3& rgb) {
+        if (options.view == ShadeView::Pixel)
+            rgb = {(float(x) + 0.5f) / float(g.camera.width), (float(y) + 0.5f) / float(g.camera.height), 0.0f};
+        else if (options.view == ShadeView::Barycentric)
+            rgb = {b0, b1, b2};
+        else
+            return false;
+        return true;
+    };
+
+    if (prim.lineSegments) {
+        // A line is unlit (it has no normal): its base colour, COLOR_0 (and the texture
+        // coordinates) interpolated along it at the pixel's place (line_quad.h: the lecture
+        // notes' line of interpolated colour), plus its emitted colour. Its quad faces the
+        // eye, and so does the normal of its layers. Both of segment k's triangles have
+        // vertex 4k (its first end) first and one of 4k + 2, 4k + 3 (its second) last.
+        const uint32_t ea = i[0], eb = i[2];
+        const glm::dmat4 objectToClip = g.matrices.worldToClip * draw.world;
+        const auto clipOf = [&](uint32_t v) { return objectToClip * glm::dvec4(glm::dvec3(prim.positions[v]), 1.0); };
+        const float sb = float(lineParameterAt(clipOf(ea), clipOf(eb), g.camera.znear, g.camera.width,
+                                               g.camera.height, glm::dvec2(x + 0.5, y + 0.5)));
+        const scene::SurfaceReflectance line = reflectance(1.0f - sb, 0.0f, sb);
+        out.normal = -g.forward;
+        out.albedo = line.ambient;
+        glm::vec3 rgb = line.ambient + line.emitted;  // r_ambient is the base colour
+        debugView(rgb);
+        out.rgb = {finiteOrClamped(rgb.x), finiteOrClamped(rgb.y), finiteOrClamped(rgb.z)};
+        return out;
+    }
+
     // Shading normal: interpolated unit vertex normals when all three are usable,
     // else the face normal; the face normal points to the front side, so a mirrored node
     // (clockwise fronts) negates it.
@@ -150,69 +194,18 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
     if (!haveNormal) n = faceNormal();
     n = glm::normalize(n);
 
-    const scene::Material& material = scene.materialOf(draw);
     const bool flip = material.doubleSided && Facing(g.facing[d][primId]) == Facing::Back;
     if (flip) n = -n;
 
-    // The attributes the material reads, at weights b (the pixel's, or a vertex's).
-    const auto reflectance = [&](float w0, float w1, float w2) {
-        scene::SurfaceAttributes attributes;
-        for (int set = 0; set < 2; ++set) {
-            const std::vector<glm::vec2>& uvs = set == 0 ? prim.uv0 : prim.uv1;
-            if (!uvs.empty() && scene::materialUsesUv(material, set))
-                attributes.uv[set] = w0 * uvs[i[0]] + w1 * uvs[i[1]] + w2 * uvs[i[2]];
-        }
-        if (!prim.colors.empty())
-            attributes.color = w0 * prim.colors[i[0]] + w1 * prim.colors[i[1]] + w2 * prim.colors[i[2]];
-        return scene::evaluateMaterial(scene, material, attributes);
-    };
     const scene::SurfaceReflectance r = reflectance(b0, b1, b2);
 
     const bool perspective = g.camera.projection == scene::Projection::Perspective;
     glm::vec3 rgb(0.0f);
-    if (prim.lineSegments) {
-        // A line is unlit (it has no normal): its base colour, COLOR_0 (and the texture
-        // coordinates) interpolated along it at the pixel's place (line_quad.h: the lecture
-        // notes' line of interpolated colour), plus its emitted colour. Its quad faces the
-        // eye, and so does the normal of its layers.
-        const uint32_t k = primId / 2, ea = 4 * k, eb = 4 * k + 2;
-        const glm::dmat4 objectToClip = g.matrices.worldToClip * draw.world;
-        const auto clipOf = [&](uint32_t v) { return objectToClip * glm::dvec4(glm::dvec3(prim.positions[v]), 1.0); };
-        const float sb = float(lineParameterAt(clipOf(ea), clipOf(eb), g.camera.znear, g.camera.width,
-                                               g.camera.height, glm::dvec2(x + 0.5, y + 0.5)));
-        const float sa = 1.0f - sb;
-        scene::SurfaceAttributes along;
-        for (int set = 0; set < 2; ++set) {
-            const std::vector<glm::vec2>& uvs = set == 0 ? prim.uv0 : prim.uv1;
-            if (!uvs.empty() && scene::materialUsesUv(material, set)) along.uv[set] = sa * uvs[ea] + sb * uvs[eb];
-        }
-        if (!prim.colors.empty()) along.color = sa * prim.colors[ea] + sb * prim.colors[eb];
-        const scene::SurfaceReflectance line = scene::evaluateMaterial(scene, material, along);
-        out.normal = -g.forward;
-        out.albedo = line.ambient;
-        const glm::vec3 lineColour = line.ambient + line.emitted;  // r_ambient is the base colour
-        switch (options.view) {
-            case ShadeView::Pixel:
-                rgb = {(float(x) + 0.5f) / float(g.camera.width), (float(y) + 0.5f) / float(g.camera.height), 0.0f};
-                break;
-            case ShadeView::Barycentric: rgb = {b0, b1, b2}; break;
-            default: rgb = lineColour; break;
-        }
-        out.rgb = {finiteOrClamped(rgb.x), finiteOrClamped(rgb.y), finiteOrClamped(rgb.z)};
-        return out;
-    }
-    switch (options.view) {
-        case ShadeView::Pixel:
-            rgb = {(float(x) + 0.5f) / float(g.camera.width), (float(y) + 0.5f) / float(g.camera.height), 0.0f};
-            break;
-        case ShadeView::Barycentric: rgb = {b0, b1, b2}; break;
-        case ShadeView::BlinnPhong:
-        case ShadeView::Lambert: {
-            const bool diffuseOnly = options.view == ShadeView::Lambert;
-            if (options.model == ShadingModel::Phong) {
-                rgb = litColour(g, p, n, perspective ? -p : -g.forward, r, diffuseOnly);
-                break;
-            }
+    if (!debugView(rgb)) {
+        const bool diffuseOnly = options.view == ShadeView::Lambert;
+        if (options.model == ShadingModel::Phong) {
+            rgb = litColour(g, p, n, perspective ? -p : -g.forward, r, diffuseOnly);
+        } else {
             // Gouraud: the lighting at each vertex, from its own normal (the face normal
             // where the three are not all usable, as per pixel) and its own attributes,
             // then the three colours interpolated like any attribute.
@@ -225,19 +218,14 @@ ShadedSample shadeSample(const scene::Scene& scene, const FrameGeometry& g, uint
                 c[k] = litColour(g, pv[k], nk, perspective ? -pv[k] : -g.forward, rk, diffuseOnly);
             }
             rgb = b0 * c[0] + b1 * c[1] + b2 * c[2];
-            break;
         }
     }
 
     if (options.wireframe > 0.0f && clip[i[0]].w > 0.0f && clip[i[1]].w > 0.0f && clip[i[2]].w > 0.0f) {
         // The line quads of the triangle's edges (shade_view.h), in window space in double:
         // the nearest edge whose quad holds the pixel centre gives its colour.
-        const double W = g.camera.width, H = g.camera.height;
         glm::dvec2 win[3];
-        for (int k = 0; k < 3; ++k) {
-            const glm::dvec4 c(clip[i[k]]);
-            win[k] = {(c.x / c.w + 1.0) * 0.5 * W, (1.0 - c.y / c.w) * 0.5 * H};
-        }
+        for (int k = 0; k < 3; ++k) win[k] = windowOf(glm::dvec4(clip[i[k]]), g.camera.width, g.camera.height);
         const glm::dvec2 centre(x + 0.5, y + 0.5);
         const double half = 0.5 * double(options.wireframe);
         double nearest = half;

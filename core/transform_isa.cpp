@@ -33,11 +33,8 @@ TESSERA_FORCEINLINE void transformOne(const TransformJob& job, size_t i) {
     for (int r = 0; r < 4; ++r)
         job.clip[i * 4 + size_t(r)] = float((m[r] * x + m[4 + r] * y) + (m[8 + r] * z + m[12 + r] * 1.0));
     const float* c = job.clip + i * 4;
-    uint32_t code = clipOutcode(glm::vec4(c[0], c[1], c[2], c[3]), *job.planes);
-    SubpixelXY s{0, 0};
-    if (!(code & kOutUnsnappable) && !snapToSubpixel(clipToWindow(c[0], c[1], c[3], job.width, job.height), s))
-        code |= kOutUnsnappable;
-    if (code & kOutUnsnappable) s = SubpixelXY{0, 0};
+    SubpixelXY s;
+    const uint32_t code = outcodeAndSnap(glm::vec4(c[0], c[1], c[2], c[3]), *job.planes, job.width, job.height, s);
     job.outcode[i] = code;
     if (job.outcodeUnion) *job.outcodeUnion |= code;
     job.snapped[i * 2] = s.x;

@@ -198,16 +198,8 @@ void transformVertices(const scene::Scene& scene, const CameraSetup& camera, Fra
             for (size_t c = 0; c < 4; ++c) {
                 const size_t v = 4 * k + c;
                 clip[v] = glm::vec4(corners[c]);
-                // transform_isa.cpp's transformOne, for a vertex given in clip space.
-                uint32_t code = clipOutcode(clip[v], planes);
-                SubpixelXY snapped{0, 0};
-                if (!(code & kOutUnsnappable) &&
-                    !snapToSubpixel(clipToWindow(clip[v].x, clip[v].y, clip[v].w, camera.width, camera.height), snapped))
-                    code |= kOutUnsnappable;
-                if (code & kOutUnsnappable) snapped = SubpixelXY{0, 0};
-                g.outcode[d][v] = code;
-                g.snapped[d][v] = snapped;
-                codes |= code;
+                g.outcode[d][v] = outcodeAndSnap(clip[v], planes, camera.width, camera.height, g.snapped[d][v]);
+                codes |= g.outcode[d][v];
             }
         }
         g.outcodeUnion[d] = codes;
