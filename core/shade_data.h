@@ -30,7 +30,8 @@ enum ShadeDrawFlags : uint32_t {
     kDrawMirrored = 1,      // det(world) < 0: the face normal points the other way
     kDrawHasNormals = 2,
     kDrawHasColors = 4,
-    kDrawScalarPath = 8,    // textured material: shaded by the scalar reference, per lane
+    kDrawScalarPath = 8,    // shaded by the scalar reference, per lane: a debug view or
+                            // shading model (shade_view.h), a line, a 16-bit texture
     kDrawDoubleSided = 16,
     // Every object normal of the draw has length 1 (within 1e-6) and its normal matrix is a
     // rotation times a uniform scale: world normals then share one length, so shading
@@ -44,6 +45,9 @@ enum ShadeDrawFlags : uint32_t {
     // ObjectNormalsShadeAsTheTurnedOnes); under another uniform scale the turn rounds, and
     // is kept.
     kDrawObjectNormals = 64,
+    // The material has textures, all 8-bit: the kernel samples them per lane
+    // (ShadeTexturedMaterial) and maps the result per pixel as evaluateMaterial does.
+    kDrawTextured = 128,
 };
 
 /// The contract's material mapping with base colour factored out, so that COLOR_0 (c)
@@ -55,6 +59,30 @@ struct ShadeMaterial {
     float specular0, specular1[3];
     float exponent;
     float emitted[3];
+};
+
+/// scene::WrapMode's values (static_asserted in shade_data_build.cpp).
+enum ShadeWrap : uint32_t { kWrapRepeat = 0, kWrapClampToEdge = 1, kWrapMirroredRepeat = 2 };
+
+/// One texture of a textured material: an 8-bit image read in place (Scene::images), its
+/// sampler and KHR_texture_transform's rows: s = (m[0] u + m[1] v) + m[2], t likewise from
+/// m[3..5] (glm's mat3 * vec3(u, v, 1), the scalar sampleTexture's order).
+struct ShadeTexture {
+    const uint8_t* rgba8;   // width * height texels, 4 bytes each, row-major
+    int32_t width, height;  // > 0, width * height < 2^31
+    uint32_t wrapS, wrapT;  // ShadeWrap
+    uint32_t set;           // 0 = TEXCOORD_0, 1 = TEXCOORD_1
+    uint32_t srgb;          // decode R, G, B from sRGB (scene::byteValueTable)
+    float uvTransform[6];
+};
+
+/// A textured material's raw factors (the mapping runs per pixel, after sampling) and its
+/// textures, by index into ShadeFrame::textures; -1 where absent (a sample of 1).
+struct ShadeTexturedMaterial {
+    float baseFactor[3];
+    float metallic, roughness;  // the factors, unclamped
+    float emitted[3];           // emissive factor * strength
+    int32_t baseTexture, metallicRoughnessTexture, emissiveTexture;
 };
 
 struct ShadeLight {
@@ -88,6 +116,7 @@ struct ShadeFrame {
                           // kDrawUnitNormals, else times a power of two that puts its
                           // largest component in [0.5, 1); 0 = unusable; + 1 spare
     const float* color;   // 4 a vertex: r, g, b (COLOR_0, 1 where absent), 1
+    const float* uv;      // 4 a vertex: TEXCOORD_0 u, v, TEXCOORD_1 u, v (0 where absent)
     const uint32_t* indices;                         // global vertex numbers, 3 per triangle, + 1 spare
     const uint8_t* facing;                           // per global triangle, a Facing: stage 1's
                                                      // FrameGeometry::facingBytes, read in place
@@ -95,6 +124,10 @@ struct ShadeFrame {
     const uint32_t* drawOfInstance;                  // instId -> draw, 0xFFFFFFFF = none
     uint32_t instanceCount;
     const ShadeMaterial* materials;
+    const ShadeTexturedMaterial* texturedMaterials;  // by material index, like `materials`
+    const ShadeTexture* textures;
+    const float* byteLinear;                         // scene::byteValueTable(false)
+    const float* byteSrgb;                           // scene::byteValueTable(true)
     const ShadeLight* lights;
     uint32_t lightCount;
     int width, height;
@@ -106,7 +139,8 @@ struct ShadeFrame {
     // for each combination and picks the one that skips every stream no draw uses.
     bool anyColors;        // some draw has COLOR_0
     bool anyNormals;       // some draw has NORMAL
-    bool anyScalarPath;    // some draw is textured (shaded by the scalar reference)
+    bool anyScalarPath;    // some draw is shaded by the scalar reference
+    bool anyTextured;      // some draw samples textures (kDrawTextured; needs `uv`)
     bool anyDoubleSided;   // some draw is double-sided (needs the facing table)
     // Fetch the rows of the groups ahead (shade_isa.cpp): worth its instructions only where
     // one draw's streams outgrow the caches (kShadePrefetchMinBytes).

@@ -31,6 +31,63 @@ bool textured(const scene::Material& m) {
     return m.baseColorTexture.present() || m.metallicRoughnessTexture.present() || m.emissiveTexture.present();
 }
 
+static_assert(uint32_t(scene::WrapMode::Repeat) == kWrapRepeat &&
+              uint32_t(scene::WrapMode::ClampToEdge) == kWrapClampToEdge &&
+              uint32_t(scene::WrapMode::MirroredRepeat) == kWrapMirroredRepeat);
+
+// The image a texture reference samples, or null where sampleTexture reads no texel (no
+// texture, an image index out of range, an empty image): a sample of 1.
+const scene::Image* sampledImage(const scene::Scene& scene, const scene::TextureRef& ref) {
+    if (!ref.present() || size_t(ref.image) >= scene.images.size()) return nullptr;
+    const scene::Image& image = scene.images[size_t(ref.image)];
+    return image.width > 0 && image.height > 0 ? &image : nullptr;
+}
+
+// Whether the kernel's vector sampling reads every texture of m: 8-bit images (16-bit
+// ones keep float texels) whose texel numbers, and the wraps' periods, fit its int32
+// lanes. Else the scalar path.
+bool vectorSampled(const scene::Scene& scene, const scene::Material& m) {
+    for (const scene::TextureRef* ref : {&m.baseColorTexture, &m.metallicRoughnessTexture, &m.emissiveTexture}) {
+        const scene::Image* image = sampledImage(scene, *ref);
+        if (image && (image->rgba8.size() != 4 * image->texelCount() || image->texelCount() >= (size_t(1) << 31) ||
+                      image->width >= (1 << 29) || image->height >= (1 << 29)))
+            return false;
+    }
+    return true;
+}
+
+// A textured material's factors and textures for the kernel, its textures appended.
+ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::Material& m,
+                                       std::vector<ShadeTexture>& textures) {
+    ShadeTexturedMaterial t{};
+    for (int k = 0; k < 3; ++k) {
+        t.baseFactor[k] = m.baseColorFactor[k];
+        t.emitted[k] = m.emissiveFactor[k] * m.emissiveStrength;  // material.cpp's product
+    }
+    t.metallic = m.metallicFactor;
+    t.roughness = m.roughnessFactor;
+    const auto add = [&](const scene::TextureRef& ref) {
+        const scene::Image* image = sampledImage(scene, ref);
+        if (!image || image->rgba8.empty()) return int32_t(-1);
+        ShadeTexture x{};
+        x.rgba8 = image->rgba8.data();
+        x.width = image->width;
+        x.height = image->height;
+        x.wrapS = uint32_t(ref.wrapS);
+        x.wrapT = uint32_t(ref.wrapT);
+        x.set = ref.texCoord ? 1u : 0u;
+        x.srgb = image->srgb ? 1u : 0u;
+        for (int r = 0; r < 2; ++r)
+            for (int c = 0; c < 3; ++c) x.uvTransform[3 * r + c] = ref.uvTransform[c][r];
+        textures.push_back(x);
+        return int32_t(textures.size() - 1);
+    };
+    t.baseTexture = add(m.baseColorTexture);
+    t.metallicRoughnessTexture = add(m.metallicRoughnessTexture);
+    t.emissiveTexture = add(m.emissiveTexture);
+    return t;
+}
+
 // The contract's mapping with the base colour factored out (shade_data.h).
 ShadeMaterial flatMaterial(const scene::Material& m) {
     const float metallic = std::clamp(m.metallicFactor, 0.0f, 1.0f);
@@ -110,6 +167,12 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     data.materials.reserve(scene.materials.size() + 1);
     for (const scene::Material& m : scene.materials) data.materials.push_back(flatMaterial(m));
     data.materials.push_back(flatMaterial(scene::Material{}));  // glTF's default material
+    data.textures.clear();
+    data.texturedMaterials.clear();
+    data.texturedMaterials.reserve(data.materials.size());
+    for (const scene::Material& m : scene.materials)
+        data.texturedMaterials.push_back(texturedMaterial(scene, m, data.textures));
+    data.texturedMaterials.push_back(texturedMaterial(scene, scene::Material{}, data.textures));
     const uint32_t defaultMaterial = uint32_t(scene.materials.size());
 
     // Global vertex numbers: stage 1's flat layout (FrameGeometry::vertexBase).
@@ -126,7 +189,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         sd.triangleCount = uint32_t(prim.triangleCount());
         sd.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial;
         sd.flags = (draw.mirrored ? kDrawMirrored : 0u) | (prim.normals.empty() ? 0u : kDrawHasNormals) |
-                   (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? kDrawScalarPath : 0u) |
+                   (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? (vectorSampled(scene, mat) ? kDrawTextured : kDrawScalarPath) : 0u) |
                    (mat.doubleSided ? kDrawDoubleSided : 0u);
         // The views and models other than the contract's are the scalar reference's alone
         // (shade_view.h): for looking at the pipeline, not for speed.
@@ -140,8 +203,9 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     const bool anyNormals = anyNormalsIn(scene, specialise);
     const bool anyColors = !specialise || (allFlags & kDrawHasColors);
     const bool anyDoubleSided = !specialise || (allFlags & kDrawDoubleSided);
-    const bool copyStatic =
-        data.staticFor != &scene || data.staticColors != anyColors || data.staticNormals != anyNormals;
+    const bool anyTextured = !specialise || (allFlags & kDrawTextured);
+    const bool copyStatic = data.staticFor != &scene || data.staticColors != anyColors ||
+                            data.staticNormals != anyNormals || data.staticUv != anyTextured;
     if (copyStatic) {
         data.unitNormals.assign(drawCount, 0);
         parallelFor(size_t(0), drawCount, [&](size_t d) {
@@ -156,6 +220,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     // Streams no draw uses stay one row long (masked lanes gather row 0).
     if (copyStatic) {
         data.color.assign(anyColors ? 4 * std::max<size_t>(vertices, 1) : 4, 1.0f);
+        data.uv.assign(anyTextured ? 4 * std::max<size_t>(vertices, 1) : 4, 0.0f);
         data.normal.assign(anyNormals ? 3 * std::max<size_t>(vertices, 1) + 1 : 4, 0.0f);
         data.indices.resize(indices + 1);  // the spare entry the kernel's row loads read
     }
@@ -167,7 +232,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         size_t draw, begin, end;
     };
     std::vector<Range> ranges;
-    for (size_t d = 0; d < drawCount && (anyColors || anyNormals) && copyStatic; ++d) {
+    for (size_t d = 0; d < drawCount && (anyColors || anyNormals || anyTextured) && copyStatic; ++d) {
         const size_t n = scene.primitives[scene.draws[d].primitive].positions.size();
         for (size_t b = 0; b < n; b += kRange) ranges.push_back({d, b, std::min(n, b + kRange)});
     }
@@ -181,6 +246,11 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
             data.color[o] = hasC ? prim.colors[i].r : 1.0f;
             data.color[o + 1] = hasC ? prim.colors[i].g : 1.0f;
             data.color[o + 2] = hasC ? prim.colors[i].b : 1.0f;
+        }
+        for (size_t i = i0; i < i1 && anyTextured; ++i) {
+            float* out = &data.uv[4 * (sd.vertexBase + i)];
+            if (i < prim.uv0.size()) out[0] = prim.uv0[i].x, out[1] = prim.uv0[i].y;
+            if (i < prim.uv1.size()) out[2] = prim.uv1[i].x, out[3] = prim.uv1[i].y;
         }
         // Vertices past the primitive's normals keep their zeros (unusable).
         // Unit normals unscaled: per-vertex powers of two would give them different lengths.
@@ -212,6 +282,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     data.staticFor = &scene;
     data.staticColors = anyColors;
     data.staticNormals = anyNormals;
+    data.staticUv = anyTextured;
 
     data.lights.clear();
     for (const FrameLight& l : g.lights) {
@@ -238,12 +309,17 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     }
     f.normal = data.normal.data();
     f.color = data.color.data();
+    f.uv = data.uv.data();
     f.indices = data.indices.data();
     f.facing = g.facingBytes.data();
     f.draws = data.draws.data();
     f.drawOfInstance = g.drawOfInstance.data();
     f.instanceCount = uint32_t(g.drawOfInstance.size());
     f.materials = data.materials.data();
+    f.texturedMaterials = data.texturedMaterials.data();
+    f.textures = data.textures.data();
+    f.byteLinear = scene::byteValueTable(false);
+    f.byteSrgb = scene::byteValueTable(true);
     f.lights = data.lights.data();
     f.lightCount = uint32_t(data.lights.size());
     f.width = g.camera.width;
@@ -256,6 +332,7 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     f.anyNormals = anyNormals;
     f.anyScalarPath = !specialise || (allFlags & kDrawScalarPath);
     f.anyDoubleSided = anyDoubleSided;
+    f.anyTextured = anyTextured;
     // The frame's streams, all draws together: many small draws (MetalRoughSpheres' 100
     // spheres, 0.3 MB each) miss in cache as one big one does, once together they outgrow
     // it (shade_data.h has the numbers of both rules).

@@ -24,10 +24,13 @@ namespace tessera {
 struct ShadeData {
     std::vector<float> color;   // 4 per vertex (ShadeFrame)
     std::vector<float> normal;  // 3 per vertex + 1 (ShadeFrame); clip and eye are FrameGeometry's
+    std::vector<float> uv;      // 4 per vertex (ShadeFrame), where some draw is textured
     std::vector<uint8_t> unitNormals;  // per draw: all its normals of length 1 (kDrawUnitNormals)
     std::vector<uint32_t> indices;
     std::vector<ShadeDraw> draws;
     std::vector<ShadeMaterial> materials;
+    std::vector<ShadeTexturedMaterial> texturedMaterials;  // one per entry of `materials`
+    std::vector<ShadeTexture> textures;
     std::vector<ShadeLight> lights;
     struct ScalarContext {
         const scene::Scene* scene;
@@ -35,10 +38,10 @@ struct ShadeData {
         ShadeOptions shading;
     } scalarContext{};
     ShadeFrame frame{};
-    // The scene whose camera-independent streams (indices, colours, normals) are already
+    // The scene whose camera-independent streams (indices, colours, normals, uvs) are already
     // copied, and with which specialisation. A Renderer's scene is immutable for its lifetime.
     const scene::Scene* staticFor = nullptr;
-    bool staticColors = false, staticNormals = false;
+    bool staticColors = false, staticNormals = false, staticUv = false;
 };
 
 /// Fills `data` for this frame. `data.frame` points into `data` and into `geometry` (its

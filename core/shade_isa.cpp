@@ -5,8 +5,10 @@
 // (shade_data.h; a row group showing one instance reads its draw and material once, the same
 // values), so a pixel's colour depends only on its (instId, primId, x, y) — never on
 // its neighbours — and the rasterizer and the ray caster, shading through this same kernel,
-// give bit-identical colour on every pixel where they agree. Lanes whose material is
-// textured are shaded by the scalar reference (shade.cpp) instead, decided per lane.
+// give bit-identical colour on every pixel where they agree. Textured materials sample
+// their textures per lane too (sampleRgb); lanes of draws on the scalar path (kDrawScalarPath:
+// a debug view, a line, a 16-bit texture) are shaded by the scalar reference (shade.cpp)
+// instead, decided per lane.
 // Per worker thread on its own bin, right after raster.
 #include <cmath>
 #include <cstddef>
@@ -168,6 +170,8 @@ struct TriangleLanes {
     vintx flags;       // ShadeDrawFlags
     vintx facing;      // a Facing; 0 (unread) when the frame has no double-sided draw
     MaterialLanes material;
+    vintx materialIndex;  // into ShadeFrame::materials and texturedMaterials
+    vfloatx uv[3][4];     // textured frames only: each vertex's uv row (ShadeFrame::uv)
     // Derived from the above by deriveTriangleTerms, once per triangle where a run of
     // groups shows one triangle (the per-pixel work below then starts from them).
     vmaskx normalsUsable;      // kNormals: the draw has normals, all three nonzero
@@ -265,7 +269,7 @@ TESSERA_FORCEINLINE void broadcastNormalMatrix(const ShadeDraw& d, vfloatx m[9])
 // streams read once as scalars. The per-lane gathers below read the same elements.
 template <bool kColors, bool kNormals>
 TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, int32_t prim, bool doubleSided,
-                                           TriangleLanes& t) {
+                                           bool textured, TriangleLanes& t) {
     const ShadeDraw& d = f.draws[f.drawOfInstance[inst]];
     const uint32_t* tri = f.indices + d.indexBase + uint32_t(prim) * 3u;
     const uint32_t v[3] = {d.vertexBase + tri[0], d.vertexBase + tri[1], d.vertexBase + tri[2]};
@@ -285,8 +289,11 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
                                                          : worldNormal(toWorld, n);
         }
         if constexpr (kColors) t.color[k] = broadcast3(f.color + 4 * size_t((d.flags & kDrawHasColors) ? v[k] : 0u));
+        if (textured)
+            for (int c = 0; c < 4; ++c) t.uv[k][c] = vfloatx(f.uv[4 * size_t(v[k]) + size_t(c)]);
     }
     t.flags = vintx(int32_t(d.flags));
+    t.materialIndex = vintx(int32_t(d.material));
     t.facing = doubleSided ? vintx(int32_t(f.facing[d.triangleBase + uint32_t(prim)])) : vintx(0);
     t.material = broadcastMaterial(f.materials[d.material]);
 }
@@ -296,7 +303,7 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
 // `firstInst`, so its draw's words and material are read once, not 20 gathers.
 template <bool kColors, bool kNormals>
 TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx prim, bool oneDraw,
-                                         int32_t firstInst, bool doubleSided, TriangleLanes& t) {
+                                         int32_t firstInst, bool doubleSided, bool textured, TriangleLanes& t) {
     vintx vertexBase, indexBase, triBase;
     vfloatx toWorld[9];
     if (oneDraw) {
@@ -305,6 +312,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         indexBase = vintx(int32_t(d.indexBase));
         triBase = vintx(int32_t(d.triangleBase));
         t.flags = vintx(int32_t(d.flags));
+        t.materialIndex = vintx(int32_t(d.material));
         t.material = broadcastMaterial(f.materials[d.material]);
         if constexpr (kNormals) broadcastNormalMatrix(d, toWorld);
     } else if (const int32_t secondInst = inst[__builtin_ctz(movemask(inst != vintx(firstInst)))];
@@ -320,6 +328,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         indexBase = pick(d0.indexBase, d1.indexBase);
         triBase = pick(d0.triangleBase, d1.triangleBase);
         t.flags = pick(d0.flags, d1.flags);
+        t.materialIndex = pick(d0.material, d1.material);
         t.material = selectMaterial(first, broadcastMaterial(f.materials[d0.material]),
                                     broadcastMaterial(f.materials[d1.material]));
         if constexpr (kNormals)
@@ -333,7 +342,8 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         indexBase = gather(drawWords, dw + vintx(1));
         triBase = gather(drawWords, dw + vintx(2));
         t.flags = gather(drawWords, dw + vintx(4));
-        t.material = gatherMaterial(f.materials, gather(drawWords, dw + vintx(3)));
+        t.materialIndex = gather(drawWords, dw + vintx(3));
+        t.material = gatherMaterial(f.materials, t.materialIndex);
         if constexpr (kNormals) {
             // Not gathered where every lane's normals are used as stored (then unread).
             const bool read = !all((t.flags & vintx(kDrawObjectNormals)) != vintx(0));
@@ -370,6 +380,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
             }
         }
         if constexpr (kColors) t.color[k] = gather3<4>(f.color, select(hasColors, v, vintx(0)));
+        if (textured) gatherRows4<4>(f.uv, v, t.uv[k][0], t.uv[k][1], t.uv[k][2], t.uv[k][3]);
     }
     if (doubleSided) {
         // Byte loads, not a gather: the one true gather left in this kernel waited longest
@@ -386,12 +397,107 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
     }
 }
 
+// Texel numbers i (exact, |i| <= 1e8 + 1) wrapped into [0, size) as material.cpp's
+// wrapIndex does, exactly: the quotient by the period estimated in float (off by a few at
+// most where |i| / period outgrows float's 24 bits), then the remainder moved into range.
+TESSERA_FORCEINLINE vintx wrapTexels(vintx i, int32_t size, uint32_t mode) {
+    if (mode == kWrapClampToEdge) return min(max(i, vintx(0)), vintx(size - 1));
+    const int32_t period = mode == kWrapMirroredRepeat ? 2 * size : size;
+    const vintx quotient = toInt(floor(toFloat(i) * vfloatx(1.0f / float(period))));
+    vintx m = i - quotient * vintx(period);
+    for (vmaskx low = m < vintx(0); any(low); low = m < vintx(0)) m = select(low, m + vintx(period), m);
+    for (vmaskx high = m >= vintx(period); any(high); high = m >= vintx(period)) m = select(high, m - vintx(period), m);
+    return mode == kWrapMirroredRepeat ? select(m < vintx(size), m, vintx(period - 1) - m) : m;
+}
+
+// material.cpp's sampleTexture lane by lane, R, G and B (no material reads alpha): the
+// texture's uv set interpolated at the lane's barycentrics, KHR_texture_transform, texel
+// centres at (i + 0.5) / size, the sampler's wraps, the four texels' bytes looked up in
+// the tables it reads (scene::byteValueTable) and mixed in its order. Lanes off `lanes`
+// read texel 0.
+TESSERA_FORCEINLINE vec3x sampleRgb(const ShadeFrame& f, const ShadeTexture& x, const TriangleLanes& t, vfloatx b0,
+                                    vfloatx b1, vfloatx b2, vmaskx lanes) {
+    const int s = x.set ? 2 : 0;
+    const vfloatx u = (t.uv[0][s] * b0 + t.uv[1][s] * b1) + t.uv[2][s] * b2;
+    const vfloatx v = (t.uv[0][s + 1] * b0 + t.uv[1][s + 1] * b1) + t.uv[2][s + 1] * b2;
+    const float* m = x.uvTransform;
+    const vfloatx tu = (vfloatx(m[0]) * u + vfloatx(m[1]) * v) + vfloatx(m[2]);
+    const vfloatx tv = (vfloatx(m[3]) * u + vfloatx(m[4]) * v) + vfloatx(m[5]);
+    vfloatx sx = tu * vfloatx(float(x.width)) - vfloatx(0.5f);
+    vfloatx sy = tv * vfloatx(float(x.height)) - vfloatx(0.5f);
+    const vfloatx inf(__builtin_inff());
+    const vmaskx finite = (abs(sx) < inf) & (abs(sy) < inf);
+    sx = min(max(select(finite, sx, vfloatx(0.0f)), vfloatx(-1e8f)), vfloatx(1e8f));
+    sy = min(max(select(finite, sy, vfloatx(0.0f)), vfloatx(-1e8f)), vfloatx(1e8f));
+    const vfloatx fx0 = floor(sx), fy0 = floor(sy);
+    const vfloatx fx = sx - fx0, fy = sy - fy0;
+    const vintx ix = toInt(fx0), iy = toInt(fy0);
+    const vintx xa = wrapTexels(ix, x.width, x.wrapS), xb = wrapTexels(ix + vintx(1), x.width, x.wrapS);
+    const vintx rowA = wrapTexels(iy, x.height, x.wrapT) * vintx(x.width);
+    const vintx rowB = wrapTexels(iy + vintx(1), x.height, x.wrapT) * vintx(x.width);
+    const int32_t* words = reinterpret_cast<const int32_t*>(x.rgba8);
+    const float* table = x.srgb ? f.byteSrgb : f.byteLinear;
+    const auto texel = [&](vintx i) {
+        const vintx w = gather(words, select(lanes, i, vintx(0)));
+        return vec3x{gather(table, w & vintx(255)), gather(table, srl(w, 8) & vintx(255)),
+                     gather(table, srl(w, 16) & vintx(255))};
+    };
+    // glm::mix(a, b, w) = a (1 - w) + b w, per channel.
+    const auto mix = [](const vec3x& a, const vec3x& b, vfloatx w) { return a * (vfloatx(1.0f) - w) + b * w; };
+    const vec3x top = mix(texel(rowA + xa), texel(rowA + xb), fx);
+    const vec3x bottom = mix(texel(rowB + xa), texel(rowB + xb), fx);
+    return mix(top, bottom, fy);
+}
+
+// The Blinn-Phong terms of lanes on textured material `tm` (kDrawTextured), replacing
+// theirs: material.cpp's evaluateMaterial and mapMetallicRoughness lane by lane, in their
+// order (base = (factor * texture) * COLOR_0; metallic and roughness times the texture's
+// B and G, clamped; the exponent from roughness per pixel).
+TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeTexturedMaterial& tm,
+                                               const TriangleLanes& t, vfloatx b0, vfloatx b1, vfloatx b2,
+                                               const vec3x& color, vmaskx lanes, vec3x& rDiffuse,
+                                               vec3x& rSpecular, vec3x& ambientEmitted, vfloatx& exponent) {
+    const vec3x one{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
+    const auto sample = [&](int32_t texture) {
+        return texture >= 0 ? sampleRgb(f, f.textures[texture], t, b0, b1, b2, lanes) : one;
+    };
+    const vec3x baseTexture = sample(tm.baseTexture);
+    const vec3x base{(vfloatx(tm.baseFactor[0]) * baseTexture.x) * color.x,
+                     (vfloatx(tm.baseFactor[1]) * baseTexture.y) * color.y,
+                     (vfloatx(tm.baseFactor[2]) * baseTexture.z) * color.z};
+    vfloatx metallic(tm.metallic), roughness(tm.roughness);
+    if (tm.metallicRoughnessTexture >= 0) {
+        const vec3x mr = sample(tm.metallicRoughnessTexture);
+        metallic = metallic * mr.z;
+        roughness = roughness * mr.y;
+    }
+    metallic = clamp01(metallic);
+    roughness = clamp01(roughness);
+    vec3x emitted = broadcast3(tm.emitted);
+    if (tm.emissiveTexture >= 0) {
+        const vec3x e = sample(tm.emissiveTexture);
+        emitted = {emitted.x * e.x, emitted.y * e.y, emitted.z * e.z};
+    }
+    const vfloatx dielectric = vfloatx(1.0f) - metallic;
+    const vfloatx f0 = vfloatx(0.04f) * dielectric;
+    // scene::specularExponent: clamp(2 / alpha^2 - 2, 1, 10000), 10000 where alpha^2 is 0.
+    const vfloatx alpha = roughness * roughness;
+    const vfloatx alpha2 = alpha * alpha;
+    const vmaskx rough = alpha2 > vfloatx(0.0f);
+    const vfloatx h = min(max(vfloatx(2.0f) / select(rough, alpha2, vfloatx(1.0f)) - vfloatx(2.0f), vfloatx(1.0f)),
+                          vfloatx(10000.0f));
+    rDiffuse = select3(lanes, base * dielectric, rDiffuse);
+    rSpecular = select3(lanes, vec3x{f0 + base.x * metallic, f0 + base.y * metallic, f0 + base.z * metallic}, rSpecular);
+    ambientEmitted = select3(lanes, base * vfloatx(0.05f) + emitted, ambientEmitted);
+    exponent = select(lanes, select(rough, h, vfloatx(10000.0f)), exponent);
+}
+
 // Colour, shading normal and albedo of the pixels (x0 + lane, y) on their lanes' triangles,
 // into out[0..2], out[4..6], out[7..9] (out[3], alpha, too); lanes off `covered` get zeros.
 // The normal and albedo rows only where `aovs` asks for them (nobody reads them otherwise).
 template <bool kColors, bool kNormals>
 TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vmaskx covered,
-                                       bool doubleSided, bool aovs, float (*out)[kLanes]) {
+                                       bool doubleSided, bool textured, bool aovs, float (*out)[kLanes]) {
     const vec3x forward = broadcast3(f.forward);
     const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
     // Perspective-correct barycentrics at the pixel centre from the clip-space
@@ -470,15 +576,29 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
     // Material terms, with COLOR_0 applied per pixel.
     const MaterialLanes& m = t.material;
     vec3x rDiffuse = t.rDiffuse, rSpecular = t.rSpecular, rgb = t.ambientEmitted;
+    vec3x color{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
     if constexpr (kColors) {
         const vmaskx hasColors = (t.flags & vintx(kDrawHasColors)) != vintx(0);
         const vec3x c = t.color[0] * b0 + t.color[1] * b1 + t.color[2] * b2;
-        const vec3x color = select3(hasColors, c, vec3x{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)});
+        color = select3(hasColors, c, color);
         rDiffuse = {m.diffuse.x * color.x, m.diffuse.y * color.y, m.diffuse.z * color.z};
         const vec3x rAmbient{m.ambient.x * color.x, m.ambient.y * color.y, m.ambient.z * color.z};
         rSpecular = {m.specular0 + m.specular1.x * color.x, m.specular0 + m.specular1.y * color.y,
                      m.specular0 + m.specular1.z * color.z};
         rgb = rAmbient * vfloatx(0.05f) + m.emitted;
+    }
+    // Textured lanes: their material's textures sampled and mapped per pixel, one pass per
+    // textured material under the group (almost always one), each lane by its own.
+    vfloatx exponent = m.exponent;
+    if (textured) {
+        vmaskx todo = covered & ((t.flags & vintx(kDrawTextured)) != vintx(0));
+        while (any(todo)) {
+            const int32_t material = t.materialIndex[__builtin_ctz(movemask(todo))];
+            const vmaskx lanes = todo & (t.materialIndex == vintx(material));
+            todo = todo & ~lanes;
+            applyTexturedMaterial(f, f.texturedMaterials[material], t, b0, b1, b2, color, lanes, rDiffuse, rSpecular,
+                                  rgb, exponent);
+        }
     }
 
     const vec3x toEye = f.perspective ? vec3x{-p.x, -p.y, -p.z} : vec3x{-forward.x, -forward.y, -forward.z};
@@ -521,7 +641,7 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
             ok = nOk & lit & (scale != vfloatx(0.0f));
             l = toLight * (vfloatx(1.0f) / select(ok, d, vfloatx(1.0f)));
         }
-        rgb = rgb + blinnPhong(nrm, invN, l, e, radiance, rDiffuse, rSpecular, m.exponent, ok, eOk);
+        rgb = rgb + blinnPhong(nrm, invN, l, e, radiance, rDiffuse, rSpecular, exponent, ok, eOk);
     }
     storeu(out[0], select(covered, finiteOrClamped(rgb.x), vfloatx(0.0f)));
     storeu(out[1], select(covered, finiteOrClamped(rgb.y), vfloatx(0.0f)));
@@ -754,13 +874,13 @@ TESSERA_FORCEINLINE void storeTarget(float* p, vfloatx v, bool nonTemporal) {
 
 // One kernel body, compiled for each combination of the vertex streams a frame needs: a
 // frame without vertex colours never gathers them, without normals never gathers normals.
-// Textured (scalar-path) and double-sided draws are frame-wide flags tested per row group
+// Scalar-path, textured and double-sided draws are frame-wide flags tested per row group
 // instead: each costs a predictable branch where unused, and as template parameters they
 // made 16 copies of this body (and of pow), which took the scalar TU minutes to compile.
 template <bool kColors, bool kNormals>
 void shadeBinT(const ShadeBinJob& job) {
     const ShadeFrame& f = *job.frame;
-    const bool scalarPath = f.anyScalarPath, doubleSided = f.anyDoubleSided;
+    const bool scalarPath = f.anyScalarPath, doubleSided = f.anyDoubleSided, textured = f.anyTextured;
     const bool tiled = job.tileInstId != nullptr;
     const vfloatx inf(__builtin_inff()), zeroF(0.0f);
     // The targets in locals: stores through float* could alias `job`'s fields, so the
@@ -901,8 +1021,8 @@ void shadeBinT(const ShadeBinJob& job) {
                 const bool oneTriangle =
                     oneDraw && all(select(covered, vintx::load(primBuf), vintx(firstPrim)) == vintx(firstPrim));
                 const uint32_t drawFlags = f.draws[f.drawOfInstance[firstInst]].flags;
-                // Lanes of textured materials go to the scalar reference, per lane; a group
-                // of one textured draw needs no vector shading at all.
+                // Lanes of scalar-path draws (shade_data.h) go to the scalar reference, per
+                // lane; a group of one such draw needs no vector shading at all.
                 uint32_t scalarLanes = 0;
                 if (oneDraw && scalarPath && (drawFlags & kDrawScalarPath)) {
                     for (int c = 0; c < 10; ++c) storeu(out[c], zeroF);
@@ -913,18 +1033,21 @@ void shadeBinT(const ShadeBinJob& job) {
                     // instructions on the bunny, callgrind).
                     if (oneTriangle) {
                         if (firstInst != lastInst || firstPrim != lastPrim) {
-                            broadcastTriangle<kColors, kNormals>(f, firstInst, firstPrim, doubleSided, lastTriangle);
+                            broadcastTriangle<kColors, kNormals>(f, firstInst, firstPrim, doubleSided, textured,
+                                                                 lastTriangle);
                             deriveTriangleTerms<kColors, kNormals>(f, lastTriangle);
                             lastInst = firstInst;
                             lastPrim = firstPrim;
                         }
-                        shadeLanes<kColors, kNormals>(f, lastTriangle, x0, y, covered, doubleSided, aovs, out);
+                        shadeLanes<kColors, kNormals>(f, lastTriangle, x0, y, covered, doubleSided, textured, aovs,
+                                                      out);
                     } else {
                         TriangleLanes t;
                         const vintx prim = select(covered, vintx::load(primBuf), vintx(0));
-                        gatherTriangles<kColors, kNormals>(f, safeInst, prim, oneDraw, firstInst, doubleSided, t);
+                        gatherTriangles<kColors, kNormals>(f, safeInst, prim, oneDraw, firstInst, doubleSided,
+                                                           textured, t);
                         deriveTriangleTerms<kColors, kNormals>(f, t);
-                        shadeLanes<kColors, kNormals>(f, t, x0, y, covered, doubleSided, aovs, out);
+                        shadeLanes<kColors, kNormals>(f, t, x0, y, covered, doubleSided, textured, aovs, out);
                         if (scalarPath && !oneDraw)
                             scalarLanes = movemask(covered & ((t.flags & vintx(kDrawScalarPath)) != vintx(0)));
                     }

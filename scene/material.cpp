@@ -63,6 +63,8 @@ static const ByteValues kByteValues = [] {
     return t;
 }();
 
+const float* byteValueTable(bool srgb) { return kByteValues.v[srgb ? 1 : 0]; }
+
 glm::vec4 Image::texel(size_t i) const {
     if (rgba8.empty()) return texels[i];
     const float* colour = kByteValues.v[srgb ? 1 : 0];

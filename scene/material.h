@@ -38,6 +38,11 @@ inline double srgbToLinear(double c) {
 /// Bilinear sample of level 0 at `uv` (after the reference's uvTransform), wrap per axis.
 glm::vec4 sampleTexture(const Image& image, const TextureRef& ref, glm::vec2 uv);
 
+/// The 256 float values of a texel byte that sampleTexture reads: b / 255 (srgb = false) or
+/// its sRGB decoding (srgb = true), each rounded once from double. The shading kernels'
+/// vector sampling looks texels up in the same tables, so it filters the same values.
+const float* byteValueTable(bool srgb);
+
 /// What the material needs from the surface point: texture coordinates and vertex colour.
 struct SurfaceAttributes {
     glm::vec2 uv[2] = {glm::vec2(0.0f), glm::vec2(0.0f)};

@@ -59,12 +59,83 @@ bool sameBits(const V& a, const V& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
 }
 
+// Two overlapping grids of textured materials under a point light, and an untextured one:
+// every wrap mode, both uv sets, KHR_texture_transform, sRGB and linear images of odd
+// sizes, uvs far outside [0, 1], vertex colours, metallic and roughness from a texture.
+scene::Scene texturedPlanes() {
+    scene::Scene s;
+    uint32_t seed = 12345;
+    const auto byte = [&] {
+        seed = seed * 1664525u + 1013904223u;
+        return uint8_t(seed >> 24);
+    };
+    const auto image = [&](int w, int h, bool srgb) {
+        scene::Image im;
+        im.width = w;
+        im.height = h;
+        im.srgb = srgb;
+        for (int i = 0; i < 4 * w * h; ++i) im.rgba8.push_back(byte());
+        s.images.push_back(im);
+        return int32_t(s.images.size() - 1);
+    };
+    const auto ref = [](int32_t img, scene::WrapMode ws, scene::WrapMode wt, int set, float angle) {
+        scene::TextureRef r;
+        r.image = img;
+        r.wrapS = ws;
+        r.wrapT = wt;
+        r.texCoord = uint8_t(set);
+        // KHR_texture_transform: translate * rotate * scale, as the loader folds it.
+        const glm::mat3 t(1, 0, 0, 0, 1, 0, 0.3f, -0.7f, 1), c(std::cos(angle), std::sin(angle), 0,
+                                                                 -std::sin(angle), std::cos(angle), 0, 0, 0, 1);
+        r.uvTransform = t * c * glm::mat3(1.7f, 0, 0, 0, 0.6f, 0, 0, 0, 1);
+        return r;
+    };
+    using W = scene::WrapMode;
+    scene::Material a;
+    a.baseColorFactor = {0.9f, 0.8f, 0.7f, 1.0f};
+    a.baseColorTexture = ref(image(5, 3, true), W::Repeat, W::MirroredRepeat, 0, 0.4f);
+    a.metallicFactor = 0.8f;
+    a.roughnessFactor = 0.9f;
+    a.metallicRoughnessTexture = ref(image(7, 2, false), W::MirroredRepeat, W::ClampToEdge, 1, -1.1f);
+    a.emissiveFactor = {0.2f, 0.1f, 0.05f};
+    a.emissiveTexture = ref(image(4, 4, true), W::ClampToEdge, W::Repeat, 0, 0.0f);
+    a.emissiveStrength = 1.5f;
+    scene::Material b;  // a base colour texture alone, on the second uv set
+    b.baseColorTexture = ref(image(3, 1, true), W::ClampToEdge, W::ClampToEdge, 1, 2.0f);
+    b.roughnessFactor = 0.3f;
+    b.metallicFactor = 0.1f;
+    scene::Material plain;
+    plain.baseColorFactor = {0.2f, 0.5f, 0.3f, 1.0f};
+    s.materials = {a, b, plain};
+    for (int m = 0; m < 3; ++m) {
+        scene::Primitive grid = scene::makeGrid(12, 9, 0.3f, uint32_t(m + 1));
+        grid.uv0.clear();
+        grid.uv1.clear();
+        for (glm::vec3& p : grid.positions) {
+            grid.uv0.push_back({p.x * 9.0f - 2.3f, p.y * -5.0f + 1.1f});
+            grid.uv1.push_back({p.y * 3.0f + 0.2f, p.x * 4.0f - 6.5f});
+            grid.colors.push_back({0.5f + 0.5f * p.x, 0.7f, 1.0f - 0.4f * p.y, 1.0f});
+            p = p * 4.0f - glm::vec3(2.0f, 2.0f, 0.0f);
+        }
+        grid.material = m;
+        const glm::dmat4 place = glm::translate(glm::dmat4(1.0), glm::dvec3(0.9 * m - 0.9, 0.5 * m, 0.01 * m));
+        scene::addMesh(s, grid, glm::rotate(place, 0.3 * m, glm::dvec3(0, 0, 1)));
+    }
+    scene::Light light;
+    light.type = scene::LightType::Point;
+    light.intensity = 4.0f;
+    light.positionWorld = {0.3, -0.2, 1.5};
+    s.lights.push_back(light);
+    return s;
+}
+
 std::vector<scene::Scene> testScenes() {
     std::vector<scene::Scene> scenes;
     scenes.push_back(scene::makeDemoScene());
     scenes.push_back(scene::makeBuiltinScene("sphere:60000"));
     scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/StanfordBunny/stanford-bunny.glb"));
     scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/BoxVertexColors/BoxVertexColors.glb"));
+    scenes.push_back(texturedPlanes());
     return scenes;
 }
 
@@ -337,6 +408,39 @@ TEST(Kernels, ShadingKernelMatchesTheScalarReference) {
                                         std::max(1.0, std::abs(double(reference.rgba[i]))));
         EXPECT_LT(worst, 2e-3) << s.sourcePath;
         EXPECT_EQ(kernel.z, reference.z) << s.sourcePath;
+    }
+}
+
+// Textured materials shade in the kernel, sampling per lane: on every ISA within the
+// contract's tolerance of the scalar reference (material.cpp's sampleTexture through
+// shade.cpp), on the planes above and on the shared textured scenes.
+TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
+    std::vector<scene::Scene> scenes;
+    scenes.push_back(texturedPlanes());
+    for (const char* path : {"Duck/Duck.glb", "WaterBottle/WaterBottle.gltf", "TextureCoordinateTest/TextureCoordinateTest.glb",
+                             "BoxTextured/BoxTextured.glb", "DamagedHelmet/DamagedHelmet.glb"})
+        scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/" + path));
+    for (const scene::Scene& s : scenes) {
+        const int w = 300, h = 220;
+        const CameraSetup cam = resolveCamera(s, {}, w, h);
+        for (Isa isa : supportedIsas()) {
+            RenderOptions o;
+            o.isa = isa;
+            Renderer r(s, o);
+            VisibilityBuffer vb;
+            FrameTargets kernel, reference;
+            r.render(cam, vb, kernel);
+            reference.resize(w, h, false, false);
+            shadeRect(s, r.geometry(), vb, {0, 0, w, h}, reference);
+            double worst = 0;
+            size_t covered = 0;
+            for (size_t i = 0; i < kernel.rgba.size(); ++i)
+                worst = std::max(worst, std::abs(double(kernel.rgba[i]) - reference.rgba[i]) /
+                                            std::max(1.0, std::abs(double(reference.rgba[i]))));
+            for (uint32_t id : vb.instId) covered += id != kNoId;
+            EXPECT_GT(covered, size_t(w * h / 20)) << s.sourcePath;
+            EXPECT_LT(worst, 2e-3) << s.sourcePath << " " << isaName(isa);
+        }
     }
 }
 
