@@ -267,9 +267,9 @@ TESSERA_FORCEINLINE void broadcastNormalMatrix(const ShadeDraw& d, vfloatx m[9])
 
 // Every lane's triangle is (inst, prim): one draw record, three indices and the vertex
 // streams read once as scalars. The per-lane gathers below read the same elements.
-template <bool kColors, bool kNormals>
+template <bool kColors, bool kNormals, bool kTextured>
 TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, int32_t prim, bool doubleSided,
-                                           bool textured, TriangleLanes& t) {
+                                           TriangleLanes& t) {
     const ShadeDraw& d = f.draws[f.drawOfInstance[inst]];
     const uint32_t* tri = f.indices + d.indexBase + uint32_t(prim) * 3u;
     const uint32_t v[3] = {d.vertexBase + tri[0], d.vertexBase + tri[1], d.vertexBase + tri[2]};
@@ -289,11 +289,11 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
                                                          : worldNormal(toWorld, n);
         }
         if constexpr (kColors) t.color[k] = broadcast3(f.color + 4 * size_t((d.flags & kDrawHasColors) ? v[k] : 0u));
-        if (textured)
+        if constexpr (kTextured)
             for (int c = 0; c < 4; ++c) t.uv[k][c] = vfloatx(f.uv[4 * size_t(v[k]) + size_t(c)]);
     }
     t.flags = vintx(int32_t(d.flags));
-    t.materialIndex = vintx(int32_t(d.material));
+    if constexpr (kTextured) t.materialIndex = vintx(int32_t(d.material));
     t.facing = doubleSided ? vintx(int32_t(f.facing[d.triangleBase + uint32_t(prim)])) : vintx(0);
     t.material = broadcastMaterial(f.materials[d.material]);
 }
@@ -301,9 +301,9 @@ TESSERA_FORCEINLINE void broadcastTriangle(const ShadeFrame& f, int32_t inst, in
 // Lane i's triangle is (inst[i], prim[i]); every index in range (uncovered lanes carry a
 // covered lane's instance and primitive 0). `oneDraw`: every lane has instance
 // `firstInst`, so its draw's words and material are read once, not 20 gathers.
-template <bool kColors, bool kNormals>
+template <bool kColors, bool kNormals, bool kTextured>
 TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx prim, bool oneDraw,
-                                         int32_t firstInst, bool doubleSided, bool textured, TriangleLanes& t) {
+                                         int32_t firstInst, bool doubleSided, TriangleLanes& t) {
     vintx vertexBase, indexBase, triBase;
     vfloatx toWorld[9];
     if (oneDraw) {
@@ -312,7 +312,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         indexBase = vintx(int32_t(d.indexBase));
         triBase = vintx(int32_t(d.triangleBase));
         t.flags = vintx(int32_t(d.flags));
-        t.materialIndex = vintx(int32_t(d.material));
+        if constexpr (kTextured) t.materialIndex = vintx(int32_t(d.material));
         t.material = broadcastMaterial(f.materials[d.material]);
         if constexpr (kNormals) broadcastNormalMatrix(d, toWorld);
     } else if (const int32_t secondInst = inst[__builtin_ctz(movemask(inst != vintx(firstInst)))];
@@ -328,7 +328,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         indexBase = pick(d0.indexBase, d1.indexBase);
         triBase = pick(d0.triangleBase, d1.triangleBase);
         t.flags = pick(d0.flags, d1.flags);
-        t.materialIndex = pick(d0.material, d1.material);
+        if constexpr (kTextured) t.materialIndex = pick(d0.material, d1.material);
         t.material = selectMaterial(first, broadcastMaterial(f.materials[d0.material]),
                                     broadcastMaterial(f.materials[d1.material]));
         if constexpr (kNormals)
@@ -342,8 +342,9 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
         indexBase = gather(drawWords, dw + vintx(1));
         triBase = gather(drawWords, dw + vintx(2));
         t.flags = gather(drawWords, dw + vintx(4));
-        t.materialIndex = gather(drawWords, dw + vintx(3));
-        t.material = gatherMaterial(f.materials, t.materialIndex);
+        const vintx material = gather(drawWords, dw + vintx(3));
+        if constexpr (kTextured) t.materialIndex = material;
+        t.material = gatherMaterial(f.materials, material);
         if constexpr (kNormals) {
             // Not gathered where every lane's normals are used as stored (then unread).
             const bool read = !all((t.flags & vintx(kDrawObjectNormals)) != vintx(0));
@@ -380,7 +381,7 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
             }
         }
         if constexpr (kColors) t.color[k] = gather3<4>(f.color, select(hasColors, v, vintx(0)));
-        if (textured) gatherRows4<4>(f.uv, v, t.uv[k][0], t.uv[k][1], t.uv[k][2], t.uv[k][3]);
+        if constexpr (kTextured) gatherRows4<4>(f.uv, v, t.uv[k][0], t.uv[k][1], t.uv[k][2], t.uv[k][3]);
     }
     if (doubleSided) {
         // Byte loads, not a gather: the one true gather left in this kernel waited longest
@@ -414,7 +415,9 @@ TESSERA_FORCEINLINE vintx wrapTexels(vintx i, int32_t size, uint32_t mode) {
 // texture's uv set interpolated at the lane's barycentrics, KHR_texture_transform, texel
 // centres at (i + 0.5) / size, the sampler's wraps, the four texels' bytes looked up in
 // the tables it reads (scene::byteValueTable) and mixed in its order. Lanes off `lanes`
-// read texel 0.
+// read texel 0. kRed = false skips R (left 0): a metallic-roughness texture's G and B are
+// all that is read of it, and its R lookups were a sixth of the gathers.
+template <bool kRed>
 TESSERA_FORCEINLINE vec3x sampleRgb(const ShadeFrame& f, const ShadeTexture& x, const TriangleLanes& t, vfloatx b0,
                                     vfloatx b1, vfloatx b2, vmaskx lanes) {
     const int s = x.set ? 2 : 0;
@@ -439,7 +442,7 @@ TESSERA_FORCEINLINE vec3x sampleRgb(const ShadeFrame& f, const ShadeTexture& x, 
     const float* table = x.srgb ? f.byteSrgb : f.byteLinear;
     const auto texel = [&](vintx i) {
         const vintx w = gather(words, select(lanes, i, vintx(0)));
-        return vec3x{gather(table, w & vintx(255)), gather(table, srl(w, 8) & vintx(255)),
+        return vec3x{kRed ? gather(table, w & vintx(255)) : vfloatx(0.0f), gather(table, srl(w, 8) & vintx(255)),
                      gather(table, srl(w, 16) & vintx(255))};
     };
     // glm::mix(a, b, w) = a (1 - w) + b w, per channel.
@@ -459,7 +462,7 @@ TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeT
                                                vec3x& rSpecular, vec3x& ambientEmitted, vfloatx& exponent) {
     const vec3x one{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
     const auto sample = [&](int32_t texture) {
-        return texture >= 0 ? sampleRgb(f, f.textures[texture], t, b0, b1, b2, lanes) : one;
+        return texture >= 0 ? sampleRgb<true>(f, f.textures[texture], t, b0, b1, b2, lanes) : one;
     };
     const vec3x baseTexture = sample(tm.baseTexture);
     const vec3x base{(vfloatx(tm.baseFactor[0]) * baseTexture.x) * color.x,
@@ -467,7 +470,7 @@ TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeT
                      (vfloatx(tm.baseFactor[2]) * baseTexture.z) * color.z};
     vfloatx metallic(tm.metallic), roughness(tm.roughness);
     if (tm.metallicRoughnessTexture >= 0) {
-        const vec3x mr = sample(tm.metallicRoughnessTexture);
+        const vec3x mr = sampleRgb<false>(f, f.textures[tm.metallicRoughnessTexture], t, b0, b1, b2, lanes);
         metallic = metallic * mr.z;
         roughness = roughness * mr.y;
     }
@@ -495,9 +498,9 @@ TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeT
 // Colour, shading normal and albedo of the pixels (x0 + lane, y) on their lanes' triangles,
 // into out[0..2], out[4..6], out[7..9] (out[3], alpha, too); lanes off `covered` get zeros.
 // The normal and albedo rows only where `aovs` asks for them (nobody reads them otherwise).
-template <bool kColors, bool kNormals>
+template <bool kColors, bool kNormals, bool kTextured>
 TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vmaskx covered,
-                                       bool doubleSided, bool textured, bool aovs, float (*out)[kLanes]) {
+                                       bool doubleSided, bool aovs, float (*out)[kLanes]) {
     const vec3x forward = broadcast3(f.forward);
     const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
     // Perspective-correct barycentrics at the pixel centre from the clip-space
@@ -590,7 +593,7 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
     // Textured lanes: their material's textures sampled and mapped per pixel, one pass per
     // textured material under the group (almost always one), each lane by its own.
     vfloatx exponent = m.exponent;
-    if (textured) {
+    if constexpr (kTextured) {
         vmaskx todo = covered & ((t.flags & vintx(kDrawTextured)) != vintx(0));
         while (any(todo)) {
             const int32_t material = t.materialIndex[__builtin_ctz(movemask(todo))];
@@ -654,6 +657,44 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
     storeu(out[7], select(covered, rDiffuse.x, vfloatx(0.0f)));
     storeu(out[8], select(covered, rDiffuse.y, vfloatx(0.0f)));
     storeu(out[9], select(covered, rDiffuse.z, vfloatx(0.0f)));
+}
+
+// The covered lanes whose draws are on the scalar path (kDrawScalarPath), lane by lane.
+TESSERA_FORCEINLINE uint32_t scalarPathLanes(const ShadeFrame& f, const int32_t* inst, uint32_t covered) {
+    uint32_t bits = 0;
+    for (uint32_t b = covered; b != 0; b &= b - 1) {
+        const int l = __builtin_ctz(b);
+        if (f.draws[f.drawOfInstance[inst[l]]].flags & kDrawScalarPath) bits |= 1u << l;
+    }
+    return bits;
+}
+
+// One row group shown by textured draws (or, in a frame with textured draws, by several
+// draws), shaded with kTextured: its triangle broadcast (oneTriangle, cached in `last` as
+// shadeBinT does) or gathered. Out of line: the untextured groups' inlined path, with these
+// calls beside it but no textured code, runs the instructions it ran before textures were
+// sampled here (with the textured work inlined behind a flag, the bunny's shading ran 8%
+// more, MetalRough's 5%: callgrind). A lane that is not textured gets the same bits either
+// way: kTextured only replaces the textured lanes' terms.
+template <bool kColors, bool kNormals>
+TESSERA_NOINLINE void shadeTexturedGroup(const ShadeFrame& f, bool oneTriangle, int32_t firstInst, int32_t firstPrim,
+                                         vintx safeInst, vintx prim, bool oneDraw, bool doubleSided, bool aovs,
+                                         int x0, int y, vmaskx covered, TriangleLanes& last, int32_t& lastInst,
+                                         int32_t& lastPrim, float (*out)[kLanes]) {
+    if (oneTriangle) {
+        if (firstInst != lastInst || firstPrim != lastPrim) {
+            broadcastTriangle<kColors, kNormals, true>(f, firstInst, firstPrim, doubleSided, last);
+            deriveTriangleTerms<kColors, kNormals>(f, last);
+            lastInst = firstInst;
+            lastPrim = firstPrim;
+        }
+        shadeLanes<kColors, kNormals, true>(f, last, x0, y, covered, doubleSided, aovs, out);
+        return;
+    }
+    TriangleLanes t;
+    gatherTriangles<kColors, kNormals, true>(f, safeInst, prim, oneDraw, firstInst, doubleSided, t);
+    deriveTriangleTerms<kColors, kNormals>(f, t);
+    shadeLanes<kColors, kNormals, true>(f, t, x0, y, covered, doubleSided, aovs, out);
 }
 
 // The raster scratch's tiles (ShadeBinJob::tileInstId): kTileSize pixels a tile row; a row
@@ -1027,27 +1068,34 @@ void shadeBinT(const ShadeBinJob& job) {
                 if (oneDraw && scalarPath && (drawFlags & kDrawScalarPath)) {
                     for (int c = 0; c < 10; ++c) storeu(out[c], zeroF);
                     scalarLanes = coveredBits;
+                } else if (textured && (!oneDraw || (drawFlags & kDrawTextured))) {
+                    // The lastTriangle cache serves both paths: a triangle's draw, and so
+                    // the path, is the same in every group that shows it alone.
+                    shadeTexturedGroup<kColors, kNormals>(f, oneTriangle, firstInst, firstPrim, safeInst,
+                                                          select(covered, vintx::load(primBuf), vintx(0)), oneDraw,
+                                                          doubleSided, aovs, x0, y, covered, lastTriangle, lastInst,
+                                                          lastPrim, out);
+                    if (scalarPath && !oneDraw) scalarLanes = scalarPathLanes(f, instBuf, coveredBits);
                 } else {
                     // Two calls of the inlined body: through one pointer to either
                     // triangle, the gathered path's terms went through memory (5% more
                     // instructions on the bunny, callgrind).
                     if (oneTriangle) {
                         if (firstInst != lastInst || firstPrim != lastPrim) {
-                            broadcastTriangle<kColors, kNormals>(f, firstInst, firstPrim, doubleSided, textured,
-                                                                 lastTriangle);
+                            broadcastTriangle<kColors, kNormals, false>(f, firstInst, firstPrim, doubleSided,
+                                                                        lastTriangle);
                             deriveTriangleTerms<kColors, kNormals>(f, lastTriangle);
                             lastInst = firstInst;
                             lastPrim = firstPrim;
                         }
-                        shadeLanes<kColors, kNormals>(f, lastTriangle, x0, y, covered, doubleSided, textured, aovs,
-                                                      out);
+                        shadeLanes<kColors, kNormals, false>(f, lastTriangle, x0, y, covered, doubleSided, aovs, out);
                     } else {
                         TriangleLanes t;
                         const vintx prim = select(covered, vintx::load(primBuf), vintx(0));
-                        gatherTriangles<kColors, kNormals>(f, safeInst, prim, oneDraw, firstInst, doubleSided,
-                                                           textured, t);
+                        gatherTriangles<kColors, kNormals, false>(f, safeInst, prim, oneDraw, firstInst, doubleSided,
+                                                                  t);
                         deriveTriangleTerms<kColors, kNormals>(f, t);
-                        shadeLanes<kColors, kNormals>(f, t, x0, y, covered, doubleSided, textured, aovs, out);
+                        shadeLanes<kColors, kNormals, false>(f, t, x0, y, covered, doubleSided, aovs, out);
                         if (scalarPath && !oneDraw)
                             scalarLanes = movemask(covered & ((t.flags & vintx(kDrawScalarPath)) != vintx(0)));
                     }
