@@ -6,6 +6,7 @@
 // colours agree within the contract's tolerance; the frame is identical for 1, 2, 3 and 8
 // threads and for every bin size.
 #include <cstring>
+#include <functional>
 #include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -18,6 +19,7 @@
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
 #include "simd/cpu_features.h"
+#include "support/camera_support.h"
 
 namespace tessera {
 namespace {
@@ -128,6 +130,9 @@ scene::Scene texturedPlanes() {
     s.lights.push_back(light);
     return s;
 }
+
+// texturedPlanes seen at a slant from close by, so that they fill the view.
+CameraSetup planesCamera(int w, int h) { return test::lookingAt({0.3, -2.2, 2.6}, {0.3, 0.2, 0.0}, w, h, 0.1, 1.0); }
 
 std::vector<scene::Scene> testScenes() {
     std::vector<scene::Scene> scenes;
@@ -422,7 +427,7 @@ TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
         scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/" + path));
     for (const scene::Scene& s : scenes) {
         const int w = 300, h = 220;
-        const CameraSetup cam = resolveCamera(s, {}, w, h);
+        const CameraSetup cam = s.sourcePath.empty() ? planesCamera(w, h) : resolveCamera(s, {}, w, h);
         for (Isa isa : supportedIsas()) {
             RenderOptions o;
             o.isa = isa;
@@ -440,6 +445,49 @@ TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
             for (uint32_t id : vb.instId) covered += id != kNoId;
             EXPECT_GT(covered, size_t(w * h / 20)) << s.sourcePath;
             EXPECT_LT(worst, 2e-3) << s.sourcePath << " " << isaName(isa);
+        }
+    }
+}
+
+// A pixel's colour depends on its own ids alone (shade_isa.cpp), whichever path its row
+// group takes: with textured and untextured draws meeting in groups, the textured path's
+// groups and the others', shading the VB with some pixels cleared to background (the
+// textured draws', the untextured one's, every other pixel) leaves every kept pixel's
+// colour bits as they were, on every ISA.
+TEST(Kernels, APixelsColourDependsOnItsOwnIdsAlone) {
+    const scene::Scene s = texturedPlanes();
+    const int w = 301, h = 203;
+    for (Isa isa : supportedIsas()) {
+        RenderOptions o;
+        o.isa = isa;
+        Frame f;
+        Renderer(s, o).render(planesCamera(w, h), f.vb, f.targets);
+        FrameGeometry g = transformVertices(s, planesCamera(w, h), &selectKernels(isa));
+        ShadeData data;
+        buildShadeData(s, g, data);
+        const uint32_t untextured = 2;  // texturedPlanes' third draw
+        const std::function<bool(size_t)> keeps[3] = {[&](size_t i) { return f.vb.instId[i] != untextured; },
+                                                      [&](size_t i) { return f.vb.instId[i] == untextured; },
+                                                      [&](size_t i) { return (i + i / size_t(w)) % 2 == 0; }};
+        for (int k = 0; k < 3; ++k) {
+            VisibilityBuffer vb = f.vb;
+            size_t kept = 0;
+            for (size_t i = 0; i < vb.instId.size(); ++i) {
+                if (keeps[k](i)) {
+                    kept += vb.instId[i] != kNoId;
+                    continue;
+                }
+                vb.instId[i] = vb.primId[i] = kNoId;
+                vb.depthKey[i] = kBackgroundDepthKey;
+            }
+            EXPECT_GT(kept, size_t(w * h / 5)) << k;
+            FrameTargets t;
+            t.resize(w, h, false, false);
+            shadeRectKernel(selectKernels(isa), data.frame, vb, {0, 0, w, h}, t);
+            size_t differ = 0;
+            for (size_t i = 0; i < vb.instId.size(); ++i)
+                if (vb.instId[i] != kNoId) differ += std::memcmp(&t.rgba[4 * i], &f.targets.rgba[4 * i], 16) != 0;
+            EXPECT_EQ(differ, 0u) << isaName(isa) << " subset " << k;
         }
     }
 }
