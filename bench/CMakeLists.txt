@@ -9,6 +9,8 @@ foreach(src ${TESSERA_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE tessera_tools benchmark::benchmark)
+  # Scenes from the shared folder beside the checkout (shade_bench's textured one).
+  target_compile_definitions(${name} PRIVATE TESSERA_SHARED_DIR="${TESSERA_SHARED_DIR}")
 endforeach()
 
 # The llvmpipe peer loads every GL entry point through eglGetProcAddress, so EGL is the

@@ -2,7 +2,8 @@
 //
 // shade_bench.cpp — stage 6 micro-benchmarks. `Shade/<isa>/<scene>`, for every ISA this CPU
 // runs: shadeRectKernel bin by bin over a full 1920x1080 visibility buffer that
-// Renderer::rasterize produced once (builtin demo scene, 1M-triangle sphere). Counter:
+// Renderer::rasterize produced once (builtin demo scene, 1M-triangle sphere, and the shared
+// DamagedHelmet, whose three 2048x2048 textures the kernel samples per lane). Counter:
 // covered (shaded) pixels per second; background pixels are written but cost little.
 // Benches never assert.
 #include <map>
@@ -19,6 +20,7 @@
 #include "core/renderer.h"
 #include "core/shade.h"
 #include "core/shade_data_build.h"
+#include "scene/gltf_loader.h"
 #include "scene/procedural.h"
 
 namespace tb = tessera::bench;
@@ -44,7 +46,8 @@ const ShadeInput& shadeInput(const std::string& name) {
     std::unique_ptr<ShadeInput>& in = cache[name];
     if (in) return *in;
     in = std::make_unique<ShadeInput>();
-    in->scene = tessera::scene::makeBuiltinScene(name);
+    in->scene = name.ends_with(".glb") ? tessera::scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/" + name)
+                                       : tessera::scene::makeBuiltinScene(name);
     const tessera::CameraSetup camera = tessera::resolveCamera(in->scene, {}, kWidth, kHeight);
     // The VB is bit-identical for every ISA, so the default kernels make it for all.
     in->renderer = std::make_unique<tessera::Renderer>(in->scene, tessera::RenderOptions{});
@@ -81,7 +84,7 @@ int main(int argc, char** argv) {
     if (!run) return 1;
     const tb::Options& options = run->options;
 
-    tb::registerPerIsaAndScene("Shade", {"demo", "sphere:1000000"}, options, benchShade);
+    tb::registerPerIsaAndScene("Shade", {"demo", "sphere:1000000", "DamagedHelmet/DamagedHelmet.glb"}, options, benchShade);
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;
