@@ -126,7 +126,6 @@ struct ShadeFrame {
     const ShadeMaterial* materials;
     const ShadeTexturedMaterial* texturedMaterials;  // by material index, like `materials`
     const ShadeTexture* textures;
-    const float* byteLinear;                         // scene::byteValueTable(false)
     const float* byteSrgb;                           // scene::byteValueTable(true)
     const ShadeLight* lights;
     uint32_t lightCount;

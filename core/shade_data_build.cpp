@@ -318,7 +318,6 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     f.materials = data.materials.data();
     f.texturedMaterials = data.texturedMaterials.data();
     f.textures = data.textures.data();
-    f.byteLinear = scene::byteValueTable(false);
     f.byteSrgb = scene::byteValueTable(true);
     f.lights = data.lights.data();
     f.lightCount = uint32_t(data.lights.size());

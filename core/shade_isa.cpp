@@ -413,10 +413,10 @@ TESSERA_FORCEINLINE vintx wrapTexels(vintx i, int32_t size, uint32_t mode) {
 
 // material.cpp's sampleTexture lane by lane, R, G and B (no material reads alpha): the
 // texture's uv set interpolated at the lane's barycentrics, KHR_texture_transform, texel
-// centres at (i + 0.5) / size, the sampler's wraps, the four texels' bytes looked up in
-// the tables it reads (scene::byteValueTable) and mixed in its order. Lanes off `lanes`
-// read texel 0. kRed = false skips R (left 0): a metallic-roughness texture's G and B are
-// all that is read of it, and its R lookups were a sixth of the gathers.
+// centres at (i + 0.5) / size, the sampler's wraps, the four texels' bytes given the
+// values of its tables (scene::byteValueTable) and mixed in its order. Lanes off `lanes`
+// read texels 0 and 1. kRed = false skips R (left 0): a metallic-roughness texture's G and
+// B are all that is read of it.
 template <bool kRed>
 TESSERA_FORCEINLINE vec3x sampleRgb(const ShadeFrame& f, const ShadeTexture& x, const TriangleLanes& t, vfloatx b0,
                                     vfloatx b1, vfloatx b2, vmaskx lanes) {
@@ -439,16 +439,49 @@ TESSERA_FORCEINLINE vec3x sampleRgb(const ShadeFrame& f, const ShadeTexture& x, 
     const vintx rowA = wrapTexels(iy, x.height, x.wrapT) * vintx(x.width);
     const vintx rowB = wrapTexels(iy + vintx(1), x.height, x.wrapT) * vintx(x.width);
     const int32_t* words = reinterpret_cast<const int32_t*>(x.rgba8);
-    const float* table = x.srgb ? f.byteSrgb : f.byteLinear;
-    const auto texel = [&](vintx i) {
-        const vintx w = gather(words, select(lanes, i, vintx(0)));
-        return vec3x{kRed ? gather(table, w & vintx(255)) : vfloatx(0.0f), gather(table, srl(w, 8) & vintx(255)),
-                     gather(table, srl(w, 16) & vintx(255))};
+    // A texel word's R, G, B: sRGB bytes through the decode table; linear bytes as
+    // float(b) / 255, the table's float(b / 255.0) exactly for every byte (b / 255 repeats
+    // with period 8 bits, so the double never lies on a float halfway point; a test checks
+    // all 256), three gathers fewer a texel.
+    const auto channels = [&](vintx w) {
+        if (x.srgb) {
+            const float* table = f.byteSrgb;
+            return vec3x{kRed ? gather(table, w & vintx(255)) : vfloatx(0.0f), gather(table, srl(w, 8) & vintx(255)),
+                         gather(table, srl(w, 16) & vintx(255))};
+        }
+        const vfloatx scale(255.0f);
+        return vec3x{kRed ? toFloat(w & vintx(255)) / scale : vfloatx(0.0f), toFloat(srl(w, 8) & vintx(255)) / scale,
+                     toFloat(srl(w, 16) & vintx(255)) / scale};
+    };
+    // A row's texels xa and xb, as words. Away from a repeat wrap xb is xa + 1 or (clamped
+    // or mirrored at an edge) xa itself, so one 64-bit load a lane fetches both: words lo
+    // and lo + 1, lo = min(xa, xb, width - 2). Lanes whose xa or xb lies past lo + 1 (a
+    // repeat wrap, xa = width - 1 beside xb = 0) gather theirs; lanes off `lanes` read
+    // words 0 and 1. A 1-texel-wide texture gathers both.
+    const auto rowTexels = [&](vintx row, vintx& wa, vintx& wb) {
+        if (x.width < 2) {
+            wa = gather(words, select(lanes, row + xa, vintx(0)));
+            wb = gather(words, select(lanes, row + xb, vintx(0)));
+            return;
+        }
+        const vintx lo = min(min(xa, xb), vintx(x.width - 2));
+        vintx first, second;
+        gatherPairs<1>(words, select(lanes, row + lo, vintx(0)), first, second);
+        wa = select(xa == lo, first, second);
+        wb = select(xb == lo, first, second);
+        const vmaskx far = lanes & ((xa - lo > vintx(1)) | (xb - lo > vintx(1)));
+        if (any(far)) {
+            wa = select(far, gather(words, select(far, row + xa, vintx(0))), wa);
+            wb = select(far, gather(words, select(far, row + xb, vintx(0))), wb);
+        }
     };
     // glm::mix(a, b, w) = a (1 - w) + b w, per channel.
     const auto mix = [](const vec3x& a, const vec3x& b, vfloatx w) { return a * (vfloatx(1.0f) - w) + b * w; };
-    const vec3x top = mix(texel(rowA + xa), texel(rowA + xb), fx);
-    const vec3x bottom = mix(texel(rowB + xa), texel(rowB + xb), fx);
+    vintx topA, topB, bottomA, bottomB;
+    rowTexels(rowA, topA, topB);
+    rowTexels(rowB, bottomA, bottomB);
+    const vec3x top = mix(channels(topA), channels(topB), fx);
+    const vec3x bottom = mix(channels(bottomA), channels(bottomB), fx);
     return mix(top, bottom, fy);
 }
 

@@ -65,18 +65,20 @@ TESSERA_FORCEINLINE vint8 gather(const int32_t* base, vint8 idx) {
 }
 
 // --- Arithmetic ---
-/// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
-/// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
+/// first[i], second[i] = base[kStride idx[i]], base[kStride idx[i] + 1]: a gather of kLanes
+/// pairs of 32-bit words (kStride 2: x and y of a packed point; 1: neighbouring words, a
+/// texture row's texels x and x + 1), every pair in range. On AVX2 and AVX-512 two
 /// pairs an XMM register (movq, movhpd) and a deinterleave, no gathers (simd/avx512/vint16.h
 /// says why).
+template <int kStride = 2>
 TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint8 idx, vint8& first, vint8& second) {
     alignas(32) int32_t at[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(at), idx.v);
     // Two pairs a register (movq, movhpd), lanes l and l + 4 in the two halves.
     auto pairs = [&](int l, int m) {
         const __m128d lo = _mm_castsi128_pd(
-            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + 2 * size_t(uint32_t(at[l])))));
-        return _mm_castpd_ps(_mm_loadh_pd(lo, reinterpret_cast<const double*>(base + 2 * size_t(uint32_t(at[m])))));
+            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + kStride * size_t(uint32_t(at[l])))));
+        return _mm_castpd_ps(_mm_loadh_pd(lo, reinterpret_cast<const double*>(base + kStride * size_t(uint32_t(at[m])))));
     };
     const __m256 a = _mm256_insertf128_ps(_mm256_castps128_ps256(pairs(0, 1)), pairs(4, 5), 1);  // x0 y0 x1 y1 | x4 ..
     const __m256 b = _mm256_insertf128_ps(_mm256_castps128_ps256(pairs(2, 3)), pairs(6, 7), 1);  // x2 y2 x3 y3 | x6 ..

@@ -64,18 +64,20 @@ TESSERA_FORCEINLINE __m512 fromBlocks(__m128 b0, __m128 b1, __m128 b2, __m128 b3
 }
 }  // namespace detail
 
-/// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
-/// 32-bit words (x and y of a packed point), every pair in range. Two pairs an XMM register
+/// first[i], second[i] = base[kStride idx[i]], base[kStride idx[i] + 1]: a gather of kLanes
+/// pairs of 32-bit words (kStride 2: x and y of a packed point; 1: neighbouring words, a
+/// texture row's texels x and x + 1), every pair in range. Two pairs an XMM register
 /// (movq, movhpd), four registers a ZMM and a deinterleave, as on AVX2: the two 64-bit
 /// gathers this replaces cost more on AMD Zen 4 cores (a load per lane, like the row
 /// gathers of gatherRows4). Moves bits only.
+template <int kStride = 2>
 TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint16 idx, vint16& first, vint16& second) {
     alignas(64) int32_t at[16];
     _mm512_store_si512(at, idx.v);
     auto pairs = [&](int l, int m) {
         const __m128d lo = _mm_castsi128_pd(
-            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + 2 * size_t(uint32_t(at[l])))));
-        return _mm_castpd_ps(_mm_loadh_pd(lo, reinterpret_cast<const double*>(base + 2 * size_t(uint32_t(at[m])))));
+            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + kStride * size_t(uint32_t(at[l])))));
+        return _mm_castpd_ps(_mm_loadh_pd(lo, reinterpret_cast<const double*>(base + kStride * size_t(uint32_t(at[m])))));
     };
     // Block j of a: pairs 4j, 4j + 1; of b: pairs 4j + 2, 4j + 3.
     const __m512 a = detail::fromBlocks(pairs(0, 1), pairs(4, 5), pairs(8, 9), pairs(12, 13));

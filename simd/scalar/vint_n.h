@@ -156,15 +156,16 @@ TESSERA_FORCEINLINE vint_n<N> gather(const int32_t* base, vint_n<N> idx) {
     return r;
 }
 
-/// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
-/// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
+/// first[i], second[i] = base[kStride idx[i]], base[kStride idx[i] + 1]: a gather of kLanes
+/// pairs of 32-bit words (kStride 2: x and y of a packed point; 1: neighbouring words, a
+/// texture row's texels x and x + 1), every pair in range. On AVX2 and AVX-512 two
 /// pairs an XMM register (movq, movhpd) and a deinterleave, no gathers (simd/avx512/vint16.h
 /// says why).
-template <int N>
+template <int kStride = 2, int N>
 TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint_n<N> idx, vint_n<N>& first, vint_n<N>& second) {
     for (int i = 0; i < N; ++i) {
-        first.v[i] = base[2 * size_t(idx.v[i])];
-        second.v[i] = base[2 * size_t(idx.v[i]) + 1];
+        first.v[i] = base[kStride * size_t(uint32_t(idx.v[i]))];
+        second.v[i] = base[kStride * size_t(uint32_t(idx.v[i])) + 1];
     }
 }
 

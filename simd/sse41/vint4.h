@@ -70,16 +70,18 @@ TESSERA_FORCEINLINE vint4 gather(const int32_t* base, vint4 idx) {
                           base[_mm_extract_epi32(idx.v, 2)], base[_mm_extract_epi32(idx.v, 3)]);
 }
 
-/// first[i], second[i] = base[2 idx[i]], base[2 idx[i] + 1]: a gather of kLanes pairs of
-/// 32-bit words (x and y of a packed point), every pair in range. On AVX2 and AVX-512 two
+/// first[i], second[i] = base[kStride idx[i]], base[kStride idx[i] + 1]: a gather of kLanes
+/// pairs of 32-bit words (kStride 2: x and y of a packed point; 1: neighbouring words, a
+/// texture row's texels x and x + 1), every pair in range. On AVX2 and AVX-512 two
 /// pairs an XMM register (movq, movhpd) and a deinterleave, no gathers (simd/avx512/vint16.h
 /// says why).
+template <int kStride = 2>
 TESSERA_FORCEINLINE void gatherPairs(const int32_t* base, vint4 idx, vint4& first, vint4& second) {
     // Emulated: one 64-bit load per lane, then the pairs split into x and y planes.
-    const __m128i p0 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + 2 * size_t(uint32_t(_mm_extract_epi32(idx.v, 0)))));
-    const __m128i p1 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + 2 * size_t(uint32_t(_mm_extract_epi32(idx.v, 1)))));
-    const __m128i p2 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + 2 * size_t(uint32_t(_mm_extract_epi32(idx.v, 2)))));
-    const __m128i p3 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + 2 * size_t(uint32_t(_mm_extract_epi32(idx.v, 3)))));
+    const __m128i p0 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + kStride * size_t(uint32_t(_mm_extract_epi32(idx.v, 0)))));
+    const __m128i p1 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + kStride * size_t(uint32_t(_mm_extract_epi32(idx.v, 1)))));
+    const __m128i p2 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + kStride * size_t(uint32_t(_mm_extract_epi32(idx.v, 2)))));
+    const __m128i p3 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + kStride * size_t(uint32_t(_mm_extract_epi32(idx.v, 3)))));
     const __m128i lo = _mm_unpacklo_epi64(p0, p1), hi = _mm_unpacklo_epi64(p2, p3);  // x0 y0 x1 y1, x2 y2 x3 y3
     first.v = _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(lo), _mm_castsi128_ps(hi), _MM_SHUFFLE(2, 0, 2, 0)));
     second.v = _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(lo), _mm_castsi128_ps(hi), _MM_SHUFFLE(3, 1, 3, 1)));

@@ -17,6 +17,7 @@
 #include "core/shade.h"
 #include "core/shade_data_build.h"
 #include "scene/gltf_loader.h"
+#include "scene/material.h"
 #include "scene/procedural.h"
 #include "simd/cpu_features.h"
 #include "support/camera_support.h"
@@ -63,7 +64,7 @@ bool sameBits(const V& a, const V& b) {
 
 // Two overlapping grids of textured materials under a point light, and an untextured one:
 // every wrap mode, both uv sets, KHR_texture_transform, sRGB and linear images of odd
-// sizes, uvs far outside [0, 1], vertex colours, metallic and roughness from a texture.
+// sizes (1 and 2 texels wide too), uvs far outside [0, 1], vertex colours, metallic and roughness from a texture.
 scene::Scene texturedPlanes() {
     scene::Scene s;
     uint32_t seed = 12345;
@@ -102,8 +103,10 @@ scene::Scene texturedPlanes() {
     a.emissiveFactor = {0.2f, 0.1f, 0.05f};
     a.emissiveTexture = ref(image(4, 4, true), W::ClampToEdge, W::Repeat, 0, 0.0f);
     a.emissiveStrength = 1.5f;
-    scene::Material b;  // a base colour texture alone, on the second uv set
+    scene::Material b;  // on the second uv set, textures 1 and 2 texels wide among them
     b.baseColorTexture = ref(image(3, 1, true), W::ClampToEdge, W::ClampToEdge, 1, 2.0f);
+    b.metallicRoughnessTexture = ref(image(2, 5, false), W::Repeat, W::MirroredRepeat, 1, 0.7f);
+    b.emissiveTexture = ref(image(1, 6, false), W::Repeat, W::Repeat, 1, -0.3f);
     b.roughnessFactor = 0.3f;
     b.metallicFactor = 0.1f;
     scene::Material plain;
@@ -447,6 +450,13 @@ TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
             EXPECT_LT(worst, 2e-3) << s.sourcePath << " " << isaName(isa);
         }
     }
+}
+
+// The kernels decode a linear texture's byte b as float(b) / 255 (shade_isa.cpp's
+// sampleRgb), no table lookup: the same float as the scalar reference's table, every byte.
+TEST(Kernels, LinearTexelBytesDivideToTheReferencesValues) {
+    const float* table = scene::byteValueTable(false);
+    for (int b = 0; b < 256; ++b) EXPECT_EQ(float(b) / 255.0f, table[b]) << "byte " << b;
 }
 
 // A pixel's colour depends on its own ids alone (shade_isa.cpp), whichever path its row

@@ -3,6 +3,7 @@
 // vint_test_isa.cpp — tests simd/<isa>/vint*.h, compiled once per ISA: every op on this TU's
 // vintx against vint_n<kLanes> on edge (INT32_MIN, INT32_MAX, ...) and random inputs, bit
 // for bit, plus the documented semantics spelled out.
+#include <algorithm>
 #include <sstream>
 
 #include "isa_test.h"
@@ -65,6 +66,33 @@ TESSERA_ISA_TEST(VInt, GatherPairs) {
             ASSERT_LT(p, kPairs);
             ASSERT_EQ(first[l], table[2 * p]) << "lane " << l;
             ASSERT_EQ(second[l], table[2 * p + 1]) << "lane " << l;
+        }
+    }
+}
+
+TESSERA_ISA_TEST(VInt, GatherNeighbouringPairs) {
+    // gatherPairs<1>: words p and p + 1 for any p (odd ones too, the unaligned loads a
+    // texture row's texels x and x + 1 take), up to the table's last word.
+    const Inputs& in = inputs();
+    const int32_t* table = in.intTable;
+    constexpr int32_t kLast = int32_t(kGatherTable) - 2;  // the last p whose p + 1 is in the table
+    for (size_t i = 0; i + kLanes <= kInputs; i += kLanes) {
+        const vintx idx = min(vintx::load(&in.gatherIdx[i]) & vintx(255), vintx(kLast));
+        vintx first, second;
+        gatherPairs<1>(table, idx, first, second);
+        for (int l = 0; l < kLanes; ++l) {
+            const int32_t p = std::min(in.gatherIdx[i + size_t(l)] & 255, kLast);
+            ASSERT_EQ(first[l], table[p]) << "lane " << l << ", word " << p;
+            ASSERT_EQ(second[l], table[p + 1]) << "lane " << l << ", word " << p;
+        }
+    }
+    // Every p from 0 to the last, lanes in order.
+    for (int32_t p0 = 0; p0 + kLanes - 1 <= kLast; ++p0) {
+        vintx first, second;
+        gatherPairs<1>(table, vintx(step) + vintx(p0), first, second);
+        for (int l = 0; l < kLanes; ++l) {
+            ASSERT_EQ(first[l], table[p0 + l]);
+            ASSERT_EQ(second[l], table[p0 + l + 1]);
         }
     }
 }
