@@ -69,6 +69,7 @@ enum ShadeWrap : uint32_t { kWrapRepeat = 0, kWrapClampToEdge = 1, kWrapMirrored
 /// m[3..5] (glm's mat3 * vec3(u, v, 1), the scalar sampleTexture's order).
 struct ShadeTexture {
     const uint8_t* rgba8;   // width * height texels, 4 bytes each, row-major
+    const float* rgb;       // small sRGB images: R, G, B decoded (3 floats a texel), or null
     int32_t width, height;  // > 0, width * height < 2^31
     uint32_t wrapS, wrapT;  // ShadeWrap
     uint32_t set;           // 0 = TEXCOORD_0, 1 = TEXCOORD_1

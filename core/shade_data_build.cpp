@@ -56,9 +56,31 @@ bool vectorSampled(const scene::Scene& scene, const scene::Material& m) {
     return true;
 }
 
+// The largest sRGB image decoded to float R, G, B for the kernels (12 MiB of floats): an
+// sRGB texel's three bytes otherwise cost three table gathers a sample, most of a
+// magnified texture's sampling (the shared Cube: 512x512, sRGB, filling the frame). Larger
+// images keep their bytes: decoded, they would triple the memory traffic of textures
+// that are minified and bound by it (the shared DamagedHelmet's and Avocado's 2048x2048).
+constexpr size_t kDecodedTexelLimit = size_t(1) << 20;
+
+// Image `index` decoded for ShadeTexture::rgb: scene::byteValueTable(true)'s value of each
+// R, G and B byte, and one float after the last texel (the kernels' row loads read 4).
+const float* decodedRgb(const scene::Image& image, size_t index, std::vector<std::vector<float>>& decoded) {
+    std::vector<float>& rgb = decoded[index];
+    if (rgb.empty()) {
+        const float* table = scene::byteValueTable(true);
+        const size_t n = image.texelCount();
+        rgb.resize(3 * n + 1, 0.0f);
+        for (size_t i = 0; i < n; ++i)
+            for (size_t c = 0; c < 3; ++c) rgb[3 * i + c] = table[image.rgba8[4 * i + c]];
+    }
+    return rgb.data();
+}
+
 // A textured material's factors and textures for the kernel, its textures appended.
 ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::Material& m,
-                                       std::vector<ShadeTexture>& textures) {
+                                       std::vector<ShadeTexture>& textures,
+                                       std::vector<std::vector<float>>& decoded) {
     ShadeTexturedMaterial t{};
     for (int k = 0; k < 3; ++k) {
         t.baseFactor[k] = m.baseColorFactor[k];
@@ -77,6 +99,8 @@ ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::M
         x.wrapT = uint32_t(ref.wrapT);
         x.set = ref.texCoord ? 1u : 0u;
         x.srgb = image->srgb ? 1u : 0u;
+        x.rgb = image->srgb && image->texelCount() <= kDecodedTexelLimit ? decodedRgb(*image, size_t(ref.image), decoded)
+                                                                          : nullptr;
         for (int r = 0; r < 2; ++r)
             for (int c = 0; c < 3; ++c) x.uvTransform[3 * r + c] = ref.uvTransform[c][r];
         textures.push_back(x);
@@ -170,9 +194,13 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     data.textures.clear();
     data.texturedMaterials.clear();
     data.texturedMaterials.reserve(data.materials.size());
+    if (data.decodedFor != &scene) {  // decoded once for the Renderer's (immutable) scene
+        data.decodedRgb.assign(scene.images.size(), {});
+        data.decodedFor = &scene;
+    }
     for (const scene::Material& m : scene.materials)
-        data.texturedMaterials.push_back(texturedMaterial(scene, m, data.textures));
-    data.texturedMaterials.push_back(texturedMaterial(scene, scene::Material{}, data.textures));
+        data.texturedMaterials.push_back(texturedMaterial(scene, m, data.textures, data.decodedRgb));
+    data.texturedMaterials.push_back(texturedMaterial(scene, scene::Material{}, data.textures, data.decodedRgb));
     const uint32_t defaultMaterial = uint32_t(scene.materials.size());
 
     // Global vertex numbers: stage 1's flat layout (FrameGeometry::vertexBase).

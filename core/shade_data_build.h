@@ -31,6 +31,10 @@ struct ShadeData {
     std::vector<ShadeMaterial> materials;
     std::vector<ShadeTexturedMaterial> texturedMaterials;  // one per entry of `materials`
     std::vector<ShadeTexture> textures;
+    // sRGB images of at most kDecodedTexelLimit texels decoded once to float R, G, B
+    // (ShadeTexture::rgb), by image; empty where not (yet) decoded.
+    std::vector<std::vector<float>> decodedRgb;
+    const scene::Scene* decodedFor = nullptr;
     std::vector<ShadeLight> lights;
     struct ScalarContext {
         const scene::Scene* scene;

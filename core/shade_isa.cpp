@@ -414,7 +414,8 @@ TESSERA_FORCEINLINE vintx wrapTexels(vintx i, int32_t size, uint32_t mode) {
 // material.cpp's sampleTexture lane by lane, R, G and B (no material reads alpha): the
 // texture's uv set interpolated at the lane's barycentrics, KHR_texture_transform, texel
 // centres at (i + 0.5) / size, the sampler's wraps, the four texels' bytes given the
-// values of its tables (scene::byteValueTable) and mixed in its order. Lanes off `lanes`
+// values of its tables (scene::byteValueTable; small sRGB images decoded to them once)
+// and mixed in its order. Lanes off `lanes`
 // read texels 0 and 1. kRed = false skips R (left 0): a metallic-roughness texture's G and
 // B are all that is read of it.
 template <bool kRed>
@@ -438,6 +439,20 @@ TESSERA_FORCEINLINE vec3x sampleRgb(const ShadeFrame& f, const ShadeTexture& x, 
     const vintx xa = wrapTexels(ix, x.width, x.wrapS), xb = wrapTexels(ix + vintx(1), x.width, x.wrapS);
     const vintx rowA = wrapTexels(iy, x.height, x.wrapT) * vintx(x.width);
     const vintx rowB = wrapTexels(iy + vintx(1), x.height, x.wrapT) * vintx(x.width);
+    // glm::mix(a, b, w) = a (1 - w) + b w, per channel.
+    const auto mix = [](const vec3x& a, const vec3x& b, vfloatx w) { return a * (vfloatx(1.0f) - w) + b * w; };
+    if (x.rgb) {  // decoded already (shade_data_build.cpp): one 16-byte row load a texel
+        const auto texel = [&](vintx i) {
+            vec3x c;
+            vfloatx next;  // the next texel's R
+            gatherRows4<3>(x.rgb, select(lanes, i, vintx(0)), c.x, c.y, c.z, next);
+            if constexpr (!kRed) c.x = vfloatx(0.0f);
+            return c;
+        };
+        const vec3x top = mix(texel(rowA + xa), texel(rowA + xb), fx);
+        const vec3x bottom = mix(texel(rowB + xa), texel(rowB + xb), fx);
+        return mix(top, bottom, fy);
+    }
     const int32_t* words = reinterpret_cast<const int32_t*>(x.rgba8);
     // A texel word's R, G, B: sRGB bytes through the decode table; linear bytes as
     // float(b) / 255, the table's float(b / 255.0) exactly for every byte (b / 255 repeats
@@ -475,8 +490,6 @@ TESSERA_FORCEINLINE vec3x sampleRgb(const ShadeFrame& f, const ShadeTexture& x, 
             wb = select(far, gather(words, select(far, row + xb, vintx(0))), wb);
         }
     };
-    // glm::mix(a, b, w) = a (1 - w) + b w, per channel.
-    const auto mix = [](const vec3x& a, const vec3x& b, vfloatx w) { return a * (vfloatx(1.0f) - w) + b * w; };
     vintx topA, topB, bottomA, bottomB;
     rowTexels(rowA, topA, topB);
     rowTexels(rowB, bottomA, bottomB);
