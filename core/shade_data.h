@@ -84,7 +84,12 @@ struct ShadeTexturedMaterial {
     float metallic, roughness;  // the factors, unclamped
     float emitted[3];           // emissive factor * strength
     int32_t baseTexture, metallicRoughnessTexture, emissiveTexture;
+    // Which textures sample where the base colour texture does (the same size, uv set,
+    // transform and wraps, as in most glTF materials): their texels and weights are the
+    // base's, worked out once. kSharedMetallicRoughness, kSharedEmissive.
+    uint32_t sharedFootprints;
 };
+constexpr uint32_t kSharedMetallicRoughness = 1u, kSharedEmissive = 2u;
 
 struct ShadeLight {
     uint32_t type;          // scene::LightType

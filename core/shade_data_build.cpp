@@ -109,6 +109,15 @@ ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::M
     t.baseTexture = add(m.baseColorTexture);
     t.metallicRoughnessTexture = add(m.metallicRoughnessTexture);
     t.emissiveTexture = add(m.emissiveTexture);
+    // Shared footprints: shade_isa.cpp's footprintOf depend on these fields alone.
+    const auto sameFootprint = [&](int32_t other) {
+        if (t.baseTexture < 0 || other < 0) return false;
+        const ShadeTexture &a = textures[size_t(t.baseTexture)], &b = textures[size_t(other)];
+        return a.width == b.width && a.height == b.height && a.wrapS == b.wrapS && a.wrapT == b.wrapT &&
+               a.set == b.set && std::equal(a.uvTransform, a.uvTransform + 6, b.uvTransform);
+    };
+    t.sharedFootprints = (sameFootprint(t.metallicRoughnessTexture) ? kSharedMetallicRoughness : 0u) |
+                         (sameFootprint(t.emissiveTexture) ? kSharedEmissive : 0u);
     return t;
 }
 

@@ -6,9 +6,9 @@
 // values), so a pixel's colour depends only on its (instId, primId, x, y) — never on
 // its neighbours — and the rasterizer and the ray caster, shading through this same kernel,
 // give bit-identical colour on every pixel where they agree. Textured materials sample
-// their textures per lane too (sampleRgb); lanes of draws on the scalar path (kDrawScalarPath:
-// a debug view, a line, a 16-bit texture) are shaded by the scalar reference (shade.cpp)
-// instead, decided per lane.
+// their textures per lane too (footprintOf, sampleAt); lanes of draws on the scalar path
+// (kDrawScalarPath: a debug view, a line, a 16-bit texture) are shaded by the scalar
+// reference (shade.cpp) instead, decided per lane.
 // Per worker thread on its own bin, right after raster.
 #include <cmath>
 #include <cstddef>
@@ -415,12 +415,19 @@ TESSERA_FORCEINLINE vintx wrapTexels(vintx i, int32_t size, uint32_t mode) {
 // texture's uv set interpolated at the lane's barycentrics, KHR_texture_transform, texel
 // centres at (i + 0.5) / size, the sampler's wraps, the four texels' bytes given the
 // values of its tables (scene::byteValueTable; small sRGB images decoded to them once)
-// and mixed in its order. Lanes off `lanes`
-// read texels 0 and 1. kRed = false skips R (left 0): a metallic-roughness texture's G and
-// B are all that is read of it.
-template <bool kRed>
-TESSERA_FORCEINLINE vec3x sampleRgb(const ShadeFrame& f, const ShadeTexture& x, const TriangleLanes& t, vfloatx b0,
-                                    vfloatx b1, vfloatx b2, vmaskx lanes) {
+// and mixed in its order. Lanes off `lanes` read texels 0 and 1. kRed = false skips R
+// (left 0): a metallic-roughness texture's G and B are all that is read of it.
+//
+// In two parts: where a sample lies (its texels and weights: footprintOf) and what it
+// reads there (sampleAt), so that the textures of a material that share a footprint
+// (ShadeTexturedMaterial::sharedFootprints) work it out once.
+struct Footprint {
+    vintx xa, xb, rowA, rowB;  // texel columns, and rows times the width
+    vfloatx fx, fy;            // the weights of xb and of rowB
+};
+
+TESSERA_FORCEINLINE Footprint footprintOf(const ShadeTexture& x, const TriangleLanes& t, vfloatx b0, vfloatx b1,
+                                          vfloatx b2) {
     const int s = x.set ? 2 : 0;
     const vfloatx u = (t.uv[0][s] * b0 + t.uv[1][s] * b1) + t.uv[2][s] * b2;
     const vfloatx v = (t.uv[0][s + 1] * b0 + t.uv[1][s + 1] * b1) + t.uv[2][s + 1] * b2;
@@ -439,6 +446,13 @@ TESSERA_FORCEINLINE vec3x sampleRgb(const ShadeFrame& f, const ShadeTexture& x, 
     const vintx xa = wrapTexels(ix, x.width, x.wrapS), xb = wrapTexels(ix + vintx(1), x.width, x.wrapS);
     const vintx rowA = wrapTexels(iy, x.height, x.wrapT) * vintx(x.width);
     const vintx rowB = wrapTexels(iy + vintx(1), x.height, x.wrapT) * vintx(x.width);
+    return {xa, xb, rowA, rowB, fx, fy};
+}
+
+template <bool kRed>
+TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, const Footprint& p, vmaskx lanes) {
+    const vintx xa = p.xa, xb = p.xb, rowA = p.rowA, rowB = p.rowB;
+    const vfloatx fx = p.fx, fy = p.fy;
     // glm::mix(a, b, w) = a (1 - w) + b w, per channel.
     const auto mix = [](const vec3x& a, const vec3x& b, vfloatx w) { return a * (vfloatx(1.0f) - w) + b * w; };
     if (x.rgb) {  // decoded already (shade_data_build.cpp): one 16-byte row load a texel
@@ -507,16 +521,20 @@ TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeT
                                                const vec3x& color, vmaskx lanes, vec3x& rDiffuse,
                                                vec3x& rSpecular, vec3x& ambientEmitted, vfloatx& exponent) {
     const vec3x one{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
-    const auto sample = [&](int32_t texture) {
-        return texture >= 0 ? sampleRgb<true>(f, f.textures[texture], t, b0, b1, b2, lanes) : one;
+    // The base colour texture's footprint, worked out once where a texture shares it.
+    Footprint baseFootprint{};
+    if (tm.baseTexture >= 0) baseFootprint = footprintOf(f.textures[tm.baseTexture], t, b0, b1, b2);
+    const auto footprint = [&](int32_t texture, uint32_t shared) {
+        return tm.sharedFootprints & shared ? baseFootprint : footprintOf(f.textures[texture], t, b0, b1, b2);
     };
-    const vec3x baseTexture = sample(tm.baseTexture);
+    const vec3x baseTexture = tm.baseTexture >= 0 ? sampleAt<true>(f, f.textures[tm.baseTexture], baseFootprint, lanes) : one;
     const vec3x base{(vfloatx(tm.baseFactor[0]) * baseTexture.x) * color.x,
                      (vfloatx(tm.baseFactor[1]) * baseTexture.y) * color.y,
                      (vfloatx(tm.baseFactor[2]) * baseTexture.z) * color.z};
     vfloatx metallic(tm.metallic), roughness(tm.roughness);
     if (tm.metallicRoughnessTexture >= 0) {
-        const vec3x mr = sampleRgb<false>(f, f.textures[tm.metallicRoughnessTexture], t, b0, b1, b2, lanes);
+        const ShadeTexture& x = f.textures[tm.metallicRoughnessTexture];
+        const vec3x mr = sampleAt<false>(f, x, footprint(tm.metallicRoughnessTexture, kSharedMetallicRoughness), lanes);
         metallic = metallic * mr.z;
         roughness = roughness * mr.y;
     }
@@ -524,7 +542,7 @@ TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeT
     roughness = clamp01(roughness);
     vec3x emitted = broadcast3(tm.emitted);
     if (tm.emissiveTexture >= 0) {
-        const vec3x e = sample(tm.emissiveTexture);
+        const vec3x e = sampleAt<true>(f, f.textures[tm.emissiveTexture], footprint(tm.emissiveTexture, kSharedEmissive), lanes);
         emitted = {emitted.x * e.x, emitted.y * e.y, emitted.z * e.z};
     }
     const vfloatx dielectric = vfloatx(1.0f) - metallic;

@@ -101,7 +101,8 @@ scene::Scene texturedPlanes() {
     a.roughnessFactor = 0.9f;
     a.metallicRoughnessTexture = ref(image(7, 2, false), W::MirroredRepeat, W::ClampToEdge, 1, -1.1f);
     a.emissiveFactor = {0.2f, 0.1f, 0.05f};
-    a.emissiveTexture = ref(image(4, 4, true), W::ClampToEdge, W::Repeat, 0, 0.0f);
+    // The base colour's footprint (size, wraps, uv set, transform), so sampled at its texels.
+    a.emissiveTexture = ref(image(5, 3, false), W::Repeat, W::MirroredRepeat, 0, 0.4f);
     a.emissiveStrength = 1.5f;
     scene::Material b;  // on the second uv set, textures 1 and 2 texels wide among them
     b.baseColorTexture = ref(image(3, 1, true), W::ClampToEdge, W::ClampToEdge, 1, 2.0f);
@@ -452,8 +453,19 @@ TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
     }
 }
 
+// The textures that sample where the base colour texture does are found (the kernels then
+// reuse its texels and weights, and the test above compares their colours), and no other.
+TEST(Kernels, TexturesSharingTheBaseColoursFootprintAreFound) {
+    const scene::Scene s = texturedPlanes();
+    ShadeData data;
+    buildShadeData(s, transformVertices(s, planesCamera(64, 48)), data);
+    ASSERT_GE(data.texturedMaterials.size(), size_t(2));
+    EXPECT_EQ(data.texturedMaterials[0].sharedFootprints, kSharedEmissive);  // a: same as its base
+    EXPECT_EQ(data.texturedMaterials[1].sharedFootprints, 0u);                // b: sizes differ
+}
+
 // The kernels decode a linear texture's byte b as float(b) / 255 (shade_isa.cpp's
-// sampleRgb), no table lookup: the same float as the scalar reference's table, every byte.
+// sampleAt), no table lookup: the same float as the scalar reference's table, every byte.
 TEST(Kernels, LinearTexelBytesDivideToTheReferencesValues) {
     const float* table = scene::byteValueTable(false);
     for (int b = 0; b < 256; ++b) EXPECT_EQ(float(b) / 255.0f, table[b]) << "byte " << b;
