@@ -200,16 +200,18 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     data.materials.reserve(scene.materials.size() + 1);
     for (const scene::Material& m : scene.materials) data.materials.push_back(flatMaterial(m));
     data.materials.push_back(flatMaterial(scene::Material{}));  // glTF's default material
-    data.textures.clear();
-    data.texturedMaterials.clear();
-    data.texturedMaterials.reserve(data.materials.size());
-    if (data.decodedFor != &scene) {  // decoded once for the Renderer's (immutable) scene
+    // The textures, textured materials and decoded images depend on the scene alone: built
+    // once for the Renderer's (immutable) scene, not every frame.
+    if (data.texturesFor != &scene) {
+        data.textures.clear();
+        data.texturedMaterials.clear();
+        data.texturedMaterials.reserve(data.materials.size());
         data.decodedRgb.assign(scene.images.size(), {});
-        data.decodedFor = &scene;
+        for (const scene::Material& m : scene.materials)
+            data.texturedMaterials.push_back(texturedMaterial(scene, m, data.textures, data.decodedRgb));
+        data.texturedMaterials.push_back(texturedMaterial(scene, scene::Material{}, data.textures, data.decodedRgb));
+        data.texturesFor = &scene;
     }
-    for (const scene::Material& m : scene.materials)
-        data.texturedMaterials.push_back(texturedMaterial(scene, m, data.textures, data.decodedRgb));
-    data.texturedMaterials.push_back(texturedMaterial(scene, scene::Material{}, data.textures, data.decodedRgb));
     const uint32_t defaultMaterial = uint32_t(scene.materials.size());
 
     // Global vertex numbers: stage 1's flat layout (FrameGeometry::vertexBase).

@@ -32,9 +32,9 @@ struct ShadeData {
     std::vector<ShadeTexturedMaterial> texturedMaterials;  // one per entry of `materials`
     std::vector<ShadeTexture> textures;
     // sRGB images of at most kDecodedTexelLimit texels decoded once to float R, G, B
-    // (ShadeTexture::rgb), by image; empty where not (yet) decoded.
+    // (ShadeTexture::rgb), by image; empty where not decoded.
     std::vector<std::vector<float>> decodedRgb;
-    const scene::Scene* decodedFor = nullptr;
+    const scene::Scene* texturesFor = nullptr;  // whose textures, textured materials, decodedRgb
     std::vector<ShadeLight> lights;
     struct ScalarContext {
         const scene::Scene* scene;

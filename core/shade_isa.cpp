@@ -451,8 +451,7 @@ TESSERA_FORCEINLINE Footprint footprintOf(const ShadeTexture& x, const TriangleL
 
 template <bool kRed>
 TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, const Footprint& p, vmaskx lanes) {
-    const vintx xa = p.xa, xb = p.xb, rowA = p.rowA, rowB = p.rowB;
-    const vfloatx fx = p.fx, fy = p.fy;
+    const vintx &xa = p.xa, &xb = p.xb, &rowA = p.rowA, &rowB = p.rowB;
     // glm::mix(a, b, w) = a (1 - w) + b w, per channel.
     const auto mix = [](const vec3x& a, const vec3x& b, vfloatx w) { return a * (vfloatx(1.0f) - w) + b * w; };
     if (x.rgb) {  // decoded already (shade_data_build.cpp): one 16-byte row load a texel
@@ -463,9 +462,9 @@ TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, c
             if constexpr (!kRed) c.x = vfloatx(0.0f);
             return c;
         };
-        const vec3x top = mix(texel(rowA + xa), texel(rowA + xb), fx);
-        const vec3x bottom = mix(texel(rowB + xa), texel(rowB + xb), fx);
-        return mix(top, bottom, fy);
+        const vec3x top = mix(texel(rowA + xa), texel(rowA + xb), p.fx);
+        const vec3x bottom = mix(texel(rowB + xa), texel(rowB + xb), p.fx);
+        return mix(top, bottom, p.fy);
     }
     const int32_t* words = reinterpret_cast<const int32_t*>(x.rgba8);
     // A texel word's R, G, B: sRGB bytes through the decode table; linear bytes as
@@ -507,9 +506,9 @@ TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, c
     vintx topA, topB, bottomA, bottomB;
     rowTexels(rowA, topA, topB);
     rowTexels(rowB, bottomA, bottomB);
-    const vec3x top = mix(channels(topA), channels(topB), fx);
-    const vec3x bottom = mix(channels(bottomA), channels(bottomB), fx);
-    return mix(top, bottom, fy);
+    const vec3x top = mix(channels(topA), channels(topB), p.fx);
+    const vec3x bottom = mix(channels(bottomA), channels(bottomB), p.fx);
+    return mix(top, bottom, p.fy);
 }
 
 // The Blinn-Phong terms of lanes on textured material `tm` (kDrawTextured), replacing
@@ -533,8 +532,8 @@ TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeT
                      (vfloatx(tm.baseFactor[2]) * baseTexture.z) * color.z};
     vfloatx metallic(tm.metallic), roughness(tm.roughness);
     if (tm.metallicRoughnessTexture >= 0) {
-        const ShadeTexture& x = f.textures[tm.metallicRoughnessTexture];
-        const vec3x mr = sampleAt<false>(f, x, footprint(tm.metallicRoughnessTexture, kSharedMetallicRoughness), lanes);
+        const vec3x mr = sampleAt<false>(f, f.textures[tm.metallicRoughnessTexture],
+                                         footprint(tm.metallicRoughnessTexture, kSharedMetallicRoughness), lanes);
         metallic = metallic * mr.z;
         roughness = roughness * mr.y;
     }
