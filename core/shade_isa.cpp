@@ -455,7 +455,7 @@ TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, c
     // glm::mix(a, b, w) = a (1 - w) + b w, per channel.
     const auto mix = [](const vec3x& a, const vec3x& b, vfloatx w) { return a * (vfloatx(1.0f) - w) + b * w; };
     if (x.rgb) {  // decoded already (shade_data_build.cpp): one 16-byte row load a texel
-        const auto texel = [&](vintx i) {
+        const auto texel = [&](vintx i) TESSERA_LAMBDA_INLINE {
             vec3x c;
             vfloatx next;  // the next texel's R
             gatherRows4<3>(x.rgb, select(lanes, i, vintx(0)), c.x, c.y, c.z, next);
@@ -471,7 +471,7 @@ TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, c
     // float(b) / 255, the table's float(b / 255.0) exactly for every byte (b / 255 repeats
     // with period 8 bits, so the double never lies on a float halfway point; a test checks
     // all 256), three gathers fewer a texel.
-    const auto channels = [&](vintx w) {
+    const auto channels = [&](vintx w) TESSERA_LAMBDA_INLINE {
         if (x.srgb) {
             const float* table = f.byteSrgb;
             return vec3x{kRed ? gather(table, w & vintx(255)) : vfloatx(0.0f), gather(table, srl(w, 8) & vintx(255)),
@@ -486,7 +486,7 @@ TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, c
     // and lo + 1, lo = min(xa, xb, width - 2). Lanes whose xa or xb lies past lo + 1 (a
     // repeat wrap, xa = width - 1 beside xb = 0) gather theirs; lanes off `lanes` read
     // words 0 and 1. A 1-texel-wide texture gathers both.
-    const auto rowTexels = [&](vintx row, vintx& wa, vintx& wb) {
+    const auto rowTexels = [&](vintx row, vintx& wa, vintx& wb) TESSERA_LAMBDA_INLINE {
         if (x.width < 2) {
             wa = gather(words, select(lanes, row + xa, vintx(0)));
             wb = gather(words, select(lanes, row + xb, vintx(0)));

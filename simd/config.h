@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 //
 // config.h — what every per-ISA translation unit (simd/ headers, *_isa.cpp kernels and
-// tests) agrees on: TESSERA_FORCEINLINE and TESSERA_NOINLINE, which ISA this TU is built
-// for (from TESSERA_ISA_NS, set by tessera_add_isa_variants() in simd/isa.cmake), a check
-// that the matching compiler flags are on, kThisIsa, and the constant tags zero, one and step.
+// tests) agrees on: TESSERA_FORCEINLINE, TESSERA_LAMBDA_INLINE and TESSERA_NOINLINE, which
+// ISA this TU is built for (from TESSERA_ISA_NS, set by tessera_add_isa_variants() in
+// simd/isa.cmake), a check that the matching compiler flags are on, kThisIsa, and the
+// constant tags zero, one and step.
 #pragma once
 
 #include "simd/isa.h"
@@ -14,6 +15,15 @@
 #else
 #define TESSERA_FORCEINLINE inline __attribute__((always_inline))
 #define TESSERA_NOINLINE __attribute__((noinline))
+#endif
+
+/// TESSERA_FORCEINLINE for a lambda, between its parameters and its body: g++ left the
+/// texel lambdas of the shading kernel's sampleAt outlined, calls that took a third of the
+/// Cube's frame (perf), their vectors passed through memory; inlined, 0.93x its frame time.
+#if defined(_MSC_VER)
+#define TESSERA_LAMBDA_INLINE
+#else
+#define TESSERA_LAMBDA_INLINE __attribute__((always_inline))
 #endif
 
 /// Makes an x86 vector register's value opaque to the optimizer, at no run-time cost. For
