@@ -6,7 +6,7 @@
 // (simd/stream.h) and a streamed store that fills only part of a line costs a read-modify
 // -write in memory; glibc's malloc puts large blocks at 16 bytes past a page.
 // Arrays of 4 MiB and more are 2 MiB aligned and asked to take transparent huge pages
-// (madvise(MADV_HUGEPAGE), where the kernel's THP mode is madvise or always): a first frame
+// (scene/large_array.h's allocator, which texture images use too): a first frame
 // faults 512 times fewer pages. In one build, with and without (1080p, 2 threads, three
 // runs): the first frame's raster+shade took 24-29 against 44-46 ms on the dragon, 9-17
 // against 28-29 on Box, 29-37 against 46-51 on MetalRough; warm frames unchanged within
@@ -19,13 +19,13 @@
 // warm, most of it the main thread's memset of ~57 MB of fresh pages.
 #pragma once
 
-#include <sys/mman.h>
-
 #include <cstddef>
 #include <new>
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#include "scene/large_array.h"
 
 namespace tessera {
 
@@ -54,31 +54,11 @@ struct UnwrittenConstruct {
 };
 
 template <class T>
-struct FrameAllocator : UnwrittenConstruct {
-    using value_type = T;
-    static constexpr std::align_val_t kAlignment{64};
+struct FrameAllocator : scene::LargeArrayAllocator<T>, UnwrittenConstruct {
     FrameAllocator() = default;
     template <class U>
     FrameAllocator(const FrameAllocator<U>&) noexcept {}
-    T* allocate(size_t n) {
-        if (n > size_t(-1) / sizeof(T)) throw std::bad_alloc();
-        if (huge(n)) {
-            void* p = ::operator new(n * sizeof(T), kHugeAlignment);
-            madvise(p, (n * sizeof(T) + kHugePage - 1) & ~(kHugePage - 1), MADV_HUGEPAGE);
-            return static_cast<T*>(p);
-        }
-        return static_cast<T*>(::operator new(n * sizeof(T), kAlignment));
-    }
-    void deallocate(T* p, size_t n) noexcept {
-        if (huge(n)) return ::operator delete(p, kHugeAlignment);
-        ::operator delete(p, kAlignment);
-    }
-    static constexpr size_t kHugePage = size_t(2) << 20;
-    static constexpr std::align_val_t kHugeAlignment{kHugePage};
-    // By size alone, so that deallocate, given the same n, frees with the same alignment.
-    static bool huge(size_t n) { return n * sizeof(T) >= 2 * kHugePage; }
-    template <class U>
-    bool operator==(const FrameAllocator<U>&) const noexcept { return true; }
+    using UnwrittenConstruct::construct;
 };
 
 /// A frame-sized array: std::vector with the allocator above.

@@ -65,8 +65,8 @@ constexpr size_t kDecodedTexelLimit = size_t(1) << 20;
 
 // Image `index` decoded for ShadeTexture::rgb: scene::byteValueTable(true)'s value of each
 // R, G and B byte, and one float after the last texel (the kernels' row loads read 4).
-const float* decodedRgb(const scene::Image& image, size_t index, std::vector<std::vector<float>>& decoded) {
-    std::vector<float>& rgb = decoded[index];
+const float* decodedRgb(const scene::Image& image, size_t index, std::vector<scene::LargeArray<float>>& decoded) {
+    scene::LargeArray<float>& rgb = decoded[index];
     if (rgb.empty()) {
         const float* table = scene::byteValueTable(true);
         const size_t n = image.texelCount();
@@ -80,7 +80,7 @@ const float* decodedRgb(const scene::Image& image, size_t index, std::vector<std
 // A textured material's factors and textures for the kernel, its textures appended.
 ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::Material& m,
                                        std::vector<ShadeTexture>& textures,
-                                       std::vector<std::vector<float>>& decoded) {
+                                       std::vector<scene::LargeArray<float>>& decoded) {
     ShadeTexturedMaterial t{};
     for (int k = 0; k < 3; ++k) {
         t.baseFactor[k] = m.baseColorFactor[k];

@@ -33,7 +33,7 @@ struct ShadeData {
     std::vector<ShadeTexture> textures;
     // sRGB images of at most kDecodedTexelLimit texels decoded once to float R, G, B
     // (ShadeTexture::rgb), by image; empty where not decoded.
-    std::vector<std::vector<float>> decodedRgb;
+    std::vector<scene::LargeArray<float>> decodedRgb;  // huge pages from 4 MiB
     const scene::Scene* texturesFor = nullptr;  // whose textures, textured materials, decodedRgb
     std::vector<ShadeLight> lights;
     struct ScalarContext {

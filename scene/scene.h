@@ -11,6 +11,8 @@
 
 #include <glm/glm.hpp>
 
+#include "scene/large_array.h"
+
 namespace tessera::scene {
 
 inline constexpr uint32_t kInvalidId = 0xFFFFFFFFu;  // background instId / primId
@@ -59,7 +61,7 @@ struct Image {
     int width = 0;
     int height = 0;
     bool srgb = false;              // colour texture: rgba8's R, G, B are sRGB-encoded
-    std::vector<uint8_t> rgba8;     // 8-bit files: width * height * 4, row-major
+    LargeArray<uint8_t> rgba8;      // 8-bit files: width * height * 4, row-major (huge pages)
     std::vector<glm::vec4> texels;  // 16-bit files: width * height, row-major, linear
 
     size_t texelCount() const { return size_t(width) * size_t(height); }
