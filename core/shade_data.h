@@ -88,6 +88,9 @@ struct ShadeTexturedMaterial {
     // transform and wraps, as in most glTF materials): their texels and weights are the
     // base's, worked out once. kSharedMetallicRoughness, kSharedEmissive.
     uint32_t sharedFootprints;
+    // Some texture's image outgrows a core's L2 cache (kPrefetchedTexelBytes): the kernels
+    // prefetch the texels two rows below each group (shade_isa.cpp prefetchTexelsAt).
+    uint32_t prefetchTexels;
 };
 constexpr uint32_t kSharedMetallicRoughness = 1u, kSharedEmissive = 2u;
 

@@ -77,6 +77,13 @@ const float* decodedRgb(const scene::Image& image, size_t index, std::vector<sce
     return rgb.data();
 }
 
+// The smallest image whose texels the kernels prefetch (ShadeTexturedMaterial::
+// prefetchTexels): a core's L2 cache, about. Smaller images stay in cache, where the
+// prefetches are work for nothing: the shared BoxTextured (256x256) ran 1.13x its frame
+// time with them, TextureCoordinateTest 1.11x; from the Cube's 3 MiB of decoded texels up
+// they pay (performance_log.md, the ninth stop).
+constexpr size_t kPrefetchedTexelBytes = size_t(1) << 20;
+
 // A textured material's factors and textures for the kernel, its textures appended.
 ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::Material& m,
                                        std::vector<ShadeTexture>& textures,
@@ -101,6 +108,7 @@ ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::M
         x.srgb = image->srgb ? 1u : 0u;
         x.rgb = image->srgb && image->texelCount() <= kDecodedTexelLimit ? decodedRgb(*image, size_t(ref.image), decoded)
                                                                           : nullptr;
+        if (image->texelCount() * (x.rgb ? 12 : 4) >= kPrefetchedTexelBytes) t.prefetchTexels = 1u;
         for (int r = 0; r < 2; ++r)
             for (int c = 0; c < 3; ++c) x.uvTransform[3 * r + c] = ref.uvTransform[c][r];
         textures.push_back(x);

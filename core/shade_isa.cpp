@@ -558,6 +558,69 @@ TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeT
     exponent = select(lanes, select(rough, h, vfloatx(10000.0f)), exponent);
 }
 
+// Byte offsets of rows of 12 bytes (an index triple, a normal row) from their numbers, as
+// uint32: an offset wraps only in a stream of 4 GiB or more, and stays inside it then.
+TESSERA_FORCEINLINE vintx rowOffsets12(vintx row) { return (row << 3) + (row << 2); }
+
+// Prefetches base + offset for every lane's offset (bytes, as uint32), unrolled: the vector
+// prefetch paths of dense meshes, one load and one fetch a lane. A function, not a lambda:
+// through a small lambda GCC 12 emitted none of these prefetches (no prefetch of
+// prefetchVerticesOfOneDraw was left in the avx2 assembly). `base` is an integer: a lane
+// may point past an array, harmless for a prefetch, not for pointer arithmetic.
+TESSERA_FORCEINLINE void prefetchLanes(uintptr_t base, vintx offset) {
+    alignas(64) uint32_t at[kLanes];
+    store(reinterpret_cast<int32_t*>(at), offset);
+    for (int l = 0; l < kLanes; ++l) __builtin_prefetch(reinterpret_cast<const void*>(base + at[l]));
+}
+
+// Prefetches the texels that the lanes' triangles put under row y's pixels (x0 + lane, y)
+// in the textures of material `tm` (ShadeTexturedMaterial::prefetchTexels): rows A and B
+// at column xa of every image it samples. Called kTexelsAhead rows above, so that the
+// fetch finds them in cache: a bin's groups read texture rows wherever the uv mapping
+// takes them, and a group's first texel fetch waited on them (perf: a quarter of the
+// Cube's samples on that fetch). Two rows ahead against one and four: within the noise on
+// the Cube, Avocado and WaterBottle, none of them better on all three. Barycentrics
+// unclamped: a pixel off the triangle prefetches an extrapolated texel, wrapped into range
+// (footprintOf), a useless fetch at worst. Changes no value.
+constexpr int kTexelsAhead = 2;
+
+TESSERA_FORCEINLINE void prefetchTexelsAt(const ShadeFrame& f, const ShadeTexturedMaterial& tm, const TriangleLanes& t,
+                                          int x0, int y) {
+    const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
+    const vfloatx px = toFloat(vintx(x0) + vintx(step)) + vfloatx(0.5f);
+    const vfloatx ndcX = px * vfloatx(invW) * vfloatx(2.0f) - vfloatx(1.0f);
+    const vfloatx ndcY = vfloatx(1.0f) - (vfloatx(float(y) + 0.5f) * vfloatx(invH)) * vfloatx(2.0f);
+    const vfloatx a0 = t.clipX[0] - ndcX * t.clipW[0], d0 = t.clipY[0] - ndcY * t.clipW[0];
+    const vfloatx m00 = (t.clipX[1] - ndcX * t.clipW[1]) - a0, m01 = (t.clipX[2] - ndcX * t.clipW[2]) - a0;
+    const vfloatx m10 = (t.clipY[1] - ndcY * t.clipW[1]) - d0, m11 = (t.clipY[2] - ndcY * t.clipW[2]) - d0;
+    const vfloatx det = m00 * m11 - m01 * m10;
+    const vfloatx invDet = vfloatx(1.0f) / select(det != vfloatx(0.0f), det, vfloatx(1.0f));
+    const vfloatx b1 = (m01 * d0 - a0 * m11) * invDet, b2 = (a0 * m10 - m00 * d0) * invDet;
+    const vfloatx b0 = vfloatx(1.0f) - b1 - b2;
+    const auto image = [&](const ShadeTexture& x, const Footprint& p) TESSERA_LAMBDA_INLINE {
+        const vintx a = p.rowA + p.xa, b = p.rowB + p.xa;
+        if (x.rgb) {
+            prefetchLanes(reinterpret_cast<uintptr_t>(x.rgb), rowOffsets12(a));
+            prefetchLanes(reinterpret_cast<uintptr_t>(x.rgb), rowOffsets12(b));
+        } else {
+            prefetchLanes(reinterpret_cast<uintptr_t>(x.rgba8), a << 2);
+            prefetchLanes(reinterpret_cast<uintptr_t>(x.rgba8), b << 2);
+        }
+    };
+    Footprint base{};
+    if (tm.baseTexture >= 0) {
+        base = footprintOf(f.textures[tm.baseTexture], t, b0, b1, b2);
+        image(f.textures[tm.baseTexture], base);
+    }
+    const auto other = [&](int32_t texture, uint32_t shared) TESSERA_LAMBDA_INLINE {
+        if (texture < 0) return;
+        const ShadeTexture& x = f.textures[texture];
+        image(x, tm.sharedFootprints & shared ? base : footprintOf(x, t, b0, b1, b2));
+    };
+    other(tm.metallicRoughnessTexture, kSharedMetallicRoughness);
+    other(tm.emissiveTexture, kSharedEmissive);
+}
+
 // Colour, shading normal and albedo of the pixels (x0 + lane, y) on their lanes' triangles,
 // into out[0..2], out[4..6], out[7..9] (out[3], alpha, too); lanes off `covered` get zeros.
 // The normal and albedo rows only where `aovs` asks for them (nobody reads them otherwise).
@@ -662,7 +725,9 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
             const int32_t material = t.materialIndex[__builtin_ctz(movemask(todo))];
             const vmaskx lanes = todo & (t.materialIndex == vintx(material));
             todo = todo & ~lanes;
-            applyTexturedMaterial(f, f.texturedMaterials[material], t, b0, b1, b2, color, lanes, rDiffuse, rSpecular,
+            const ShadeTexturedMaterial& tm = f.texturedMaterials[material];
+            if (tm.prefetchTexels && y + kTexelsAhead < f.height) prefetchTexelsAt(f, tm, t, x0, y + kTexelsAhead);
+            applyTexturedMaterial(f, tm, t, b0, b1, b2, color, lanes, rDiffuse, rSpecular,
                                   rgb, exponent);
         }
     }
@@ -811,20 +876,6 @@ TESSERA_FORCEINLINE const ShadeDraw* drawOf(const ShadeFrame& f, uint32_t inst) 
     return &f.draws[f.drawOfInstance[inst]];
 }
 
-// Byte offsets of rows of 12 bytes (an index triple, a normal row) from their numbers, as
-// uint32: an offset wraps only in a stream of 4 GiB or more, and stays inside it then.
-TESSERA_FORCEINLINE vintx rowOffsets12(vintx row) { return (row << 3) + (row << 2); }
-
-// Prefetches base + offset for every lane's offset (bytes, as uint32), unrolled: the vector
-// prefetch paths of dense meshes, one load and one fetch a lane. A function, not a lambda:
-// through a small lambda GCC 12 emitted none of these prefetches (no prefetch of
-// prefetchVerticesOfOneDraw was left in the avx2 assembly). `base` is an integer: a lane
-// may point past an array, harmless for a prefetch, not for pointer arithmetic.
-TESSERA_FORCEINLINE void prefetchLanes(uintptr_t base, vintx offset) {
-    alignas(64) uint32_t at[kLanes];
-    store(reinterpret_cast<int32_t*>(at), offset);
-    for (int l = 0; l < kLanes; ++l) __builtin_prefetch(reinterpret_cast<const void*>(base + at[l]));
-}
 
 // Prefetches the index triples of the kCount pixels at inst/prim (VB or scratch entries),
 // once per run of equal primitives, through the first covered lane's draw (a lane of

@@ -464,6 +464,26 @@ TEST(Kernels, TexturesSharingTheBaseColoursFootprintAreFound) {
     EXPECT_EQ(data.texturedMaterials[1].sharedFootprints, 0u);                // b: sizes differ
 }
 
+// The kernels prefetch texels (shade_isa.cpp prefetchTexelsAt) for the materials with an
+// image past a core's L2 cache, as shade_data_build.cpp sizes them, and only those: the
+// planes' images of a few texels and BoxTextured's 256x256 (768 KiB decoded) stay in
+// cache; WaterBottle's 2048x2048 (16 MiB of bytes) does not. The prefetches change no
+// value: the textured test above shades WaterBottle with them.
+TEST(Kernels, TexelsArePrefetchedForImagesPastTheCacheAlone) {
+    const auto prefetching = [](const scene::Scene& s) {
+        ShadeData data;
+        buildShadeData(s, transformVertices(s, resolveCamera(s, {}, 64, 48)), data);
+        std::vector<uint32_t> flags;
+        for (const ShadeTexturedMaterial& m : data.texturedMaterials)
+            if (m.baseTexture >= 0) flags.push_back(m.prefetchTexels);
+        return flags;
+    };
+    for (uint32_t p : prefetching(texturedPlanes())) EXPECT_EQ(p, 0u);
+    const std::string dir = std::string(TESSERA_SHARED_DIR) + "/scenes/";
+    EXPECT_EQ(prefetching(scene::loadGltf(dir + "BoxTextured/BoxTextured.glb")), std::vector<uint32_t>{0u});
+    EXPECT_EQ(prefetching(scene::loadGltf(dir + "WaterBottle/WaterBottle.gltf")), std::vector<uint32_t>{1u});
+}
+
 // The kernels decode a linear texture's byte b as float(b) / 255 (shade_isa.cpp's
 // sampleAt), no table lookup: the same float as the scalar reference's table, every byte.
 TEST(Kernels, LinearTexelBytesDivideToTheReferencesValues) {
