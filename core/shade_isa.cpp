@@ -411,6 +411,15 @@ TESSERA_FORCEINLINE vintx wrapTexels(vintx i, int32_t size, uint32_t mode) {
     return mode == kWrapMirroredRepeat ? select(m < vintx(size), m, vintx(period - 1) - m) : m;
 }
 
+// wrapTexels(i + 1, size, mode) given a = wrapTexels(i, size, mode): under repeat, the
+// next texel of a is a + 1 or, past the edge, 0 (the same remainder), which saves the
+// quotient and its fix-ups; the other modes wrap i + 1 themselves (clamping costs two
+// instructions; mirrored repeat is rare).
+TESSERA_FORCEINLINE vintx nextWrappedTexel(vintx a, vintx i, int32_t size, uint32_t mode) {
+    if (mode == kWrapRepeat) return select(a == vintx(size - 1), vintx(0), a + vintx(1));
+    return wrapTexels(i + vintx(1), size, mode);
+}
+
 // material.cpp's sampleTexture lane by lane, R, G and B (no material reads alpha): the
 // texture's uv set interpolated at the lane's barycentrics, KHR_texture_transform, texel
 // centres at (i + 0.5) / size, the sampler's wraps, the four texels' bytes given the
@@ -425,6 +434,12 @@ struct Footprint {
     vintx xa, xb, rowA, rowB;  // texel columns, and rows times the width
     vfloatx fx, fy;            // the weights of xb and of rowB
 };
+// A footprint of zeros for a material without a base colour texture, in registers:
+// Footprint{} was a 384-byte memset (rep stos) in every textured group, 3% of the Cube's
+// shading samples.
+TESSERA_FORCEINLINE Footprint noFootprint() {
+    return {vintx(0), vintx(0), vintx(0), vintx(0), vfloatx(0.0f), vfloatx(0.0f)};
+}
 
 TESSERA_FORCEINLINE Footprint footprintOf(const ShadeTexture& x, const TriangleLanes& t, vfloatx b0, vfloatx b1,
                                           vfloatx b2) {
@@ -443,9 +458,9 @@ TESSERA_FORCEINLINE Footprint footprintOf(const ShadeTexture& x, const TriangleL
     const vfloatx fx0 = floor(sx), fy0 = floor(sy);
     const vfloatx fx = sx - fx0, fy = sy - fy0;
     const vintx ix = toInt(fx0), iy = toInt(fy0);
-    const vintx xa = wrapTexels(ix, x.width, x.wrapS), xb = wrapTexels(ix + vintx(1), x.width, x.wrapS);
-    const vintx rowA = wrapTexels(iy, x.height, x.wrapT) * vintx(x.width);
-    const vintx rowB = wrapTexels(iy + vintx(1), x.height, x.wrapT) * vintx(x.width);
+    const vintx xa = wrapTexels(ix, x.width, x.wrapS), xb = nextWrappedTexel(xa, ix, x.width, x.wrapS);
+    const vintx ya = wrapTexels(iy, x.height, x.wrapT), yb = nextWrappedTexel(ya, iy, x.height, x.wrapT);
+    const vintx rowA = ya * vintx(x.width), rowB = yb * vintx(x.width);
     return {xa, xb, rowA, rowB, fx, fy};
 }
 
@@ -521,8 +536,8 @@ TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeT
                                                vec3x& rSpecular, vec3x& ambientEmitted, vfloatx& exponent) {
     const vec3x one{vfloatx(1.0f), vfloatx(1.0f), vfloatx(1.0f)};
     // The base colour texture's footprint, worked out once where a texture shares it.
-    Footprint baseFootprint{};
-    if (tm.baseTexture >= 0) baseFootprint = footprintOf(f.textures[tm.baseTexture], t, b0, b1, b2);
+    const Footprint baseFootprint =
+        tm.baseTexture >= 0 ? footprintOf(f.textures[tm.baseTexture], t, b0, b1, b2) : noFootprint();
     const auto footprint = [&](int32_t texture, uint32_t shared) {
         return tm.sharedFootprints & shared ? baseFootprint : footprintOf(f.textures[texture], t, b0, b1, b2);
     };
@@ -607,11 +622,8 @@ TESSERA_FORCEINLINE void prefetchTexelsAt(const ShadeFrame& f, const ShadeTextur
             prefetchLanes(reinterpret_cast<uintptr_t>(x.rgba8), b << 2);
         }
     };
-    Footprint base{};
-    if (tm.baseTexture >= 0) {
-        base = footprintOf(f.textures[tm.baseTexture], t, b0, b1, b2);
-        image(f.textures[tm.baseTexture], base);
-    }
+    const Footprint base = tm.baseTexture >= 0 ? footprintOf(f.textures[tm.baseTexture], t, b0, b1, b2) : noFootprint();
+    if (tm.baseTexture >= 0) image(f.textures[tm.baseTexture], base);
     const auto other = [&](int32_t texture, uint32_t shared) TESSERA_LAMBDA_INLINE {
         if (texture < 0) return;
         const ShadeTexture& x = f.textures[texture];
