@@ -64,13 +64,14 @@ bool vectorSampled(const scene::Scene& scene, const scene::Material& m) {
 constexpr size_t kDecodedTexelLimit = size_t(1) << 20;
 
 // Image `index` decoded for ShadeTexture::rgb: scene::byteValueTable(true)'s value of each
-// R, G and B byte, and one float after the last texel (the kernels' row loads read 4).
+// R, G and B byte, and two floats after the last texel (the kernels' row loads read 8
+// floats from a texel pair's first, 4 from a texel).
 const float* decodedRgb(const scene::Image& image, size_t index, std::vector<scene::LargeArray<float>>& decoded) {
     scene::LargeArray<float>& rgb = decoded[index];
     if (rgb.empty()) {
         const float* table = scene::byteValueTable(true);
         const size_t n = image.texelCount();
-        rgb.resize(3 * n + 1, 0.0f);
+        rgb.resize(3 * n + 2, 0.0f);
         for (size_t i = 0; i < n; ++i)
             for (size_t c = 0; c < 3; ++c) rgb[3 * i + c] = table[image.rgba8[4 * i + c]];
     }

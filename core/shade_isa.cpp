@@ -469,7 +469,7 @@ TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, c
     const vintx &xa = p.xa, &xb = p.xb, &rowA = p.rowA, &rowB = p.rowB;
     // glm::mix(a, b, w) = a (1 - w) + b w, per channel.
     const auto mix = [](const vec3x& a, const vec3x& b, vfloatx w) { return a * (vfloatx(1.0f) - w) + b * w; };
-    if (x.rgb) {  // decoded already (shade_data_build.cpp): one 16-byte row load a texel
+    if (x.rgb) {  // decoded already (shade_data_build.cpp): row loads of 3 floats a texel
         const auto texel = [&](vintx i) TESSERA_LAMBDA_INLINE {
             vec3x c;
             vfloatx next;  // the next texel's R
@@ -477,9 +477,35 @@ TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, c
             if constexpr (!kRed) c.x = vfloatx(0.0f);
             return c;
         };
-        const vec3x top = mix(texel(rowA + xa), texel(rowA + xb), p.fx);
-        const vec3x bottom = mix(texel(rowB + xa), texel(rowB + xb), p.fx);
-        return mix(top, bottom, p.fy);
+        if (x.width < 2) {
+            const vec3x top = mix(texel(rowA + xa), texel(rowA + xb), p.fx);
+            const vec3x bottom = mix(texel(rowB + xa), texel(rowB + xb), p.fx);
+            return mix(top, bottom, p.fy);
+        }
+        // A row's texels xa and xb from one 32-byte load a lane (gatherRows8: texels lo and
+        // lo + 1 and two floats more), lo as in rowTexels below; lanes whose texels lie
+        // farther apart (a repeat wrap) load theirs alone. Half the loads for as many
+        // instructions (callgrind, avx2: +1.3%): the Cube 0.94x its frame time, BoxTextured
+        // 0.91x (1080p, 2 threads, avx512, 7 alternated pairs); images unchanged.
+        const vintx lo = min(min(xa, xb), vintx(x.width - 2));
+        const vmaskx aSecond = xa != lo, bSecond = xb != lo;
+        const vmaskx far = lanes & ((xa - lo > vintx(1)) | (xb - lo > vintx(1)));
+        const auto rowPair = [&](vintx row, vec3x& a, vec3x& b) TESSERA_LAMBDA_INLINE {
+            vfloatx r[8];
+            gatherRows8<3>(x.rgb, select(lanes, row + lo, vintx(0)), r);
+            a = {kRed ? select(aSecond, r[3], r[0]) : vfloatx(0.0f), select(aSecond, r[4], r[1]),
+                 select(aSecond, r[5], r[2])};
+            b = {kRed ? select(bSecond, r[3], r[0]) : vfloatx(0.0f), select(bSecond, r[4], r[1]),
+                 select(bSecond, r[5], r[2])};
+            if (any(far)) {
+                a = select3(far, texel(row + xa), a);
+                b = select3(far, texel(row + xb), b);
+            }
+        };
+        vec3x topA, topB, bottomA, bottomB;
+        rowPair(rowA, topA, topB);
+        rowPair(rowB, bottomA, bottomB);
+        return mix(mix(topA, topB, p.fx), mix(bottomA, bottomB, p.fx), p.fy);
     }
     const int32_t* words = reinterpret_cast<const int32_t*>(x.rgba8);
     // A texel word's R, G, B: sRGB bytes through the decode table; linear bytes as

@@ -134,6 +134,31 @@ TESSERA_FORCEINLINE void gatherRows4(const float* base, vint8 idx, vfloat8& a, v
     c.v = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
     d.v = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
 }
+/// r[c][i] = base[kStride * idx[i] + c] for c < 8: eight floats a row (kStride 3: two
+/// R G B texels side by side and two floats of the next, so the array needs two readable
+/// floats after its last texel pair). One 256-bit load a row and an 8x8 transpose: half the
+/// loads of two gatherRows4 for a texture row's texels x and x + 1. Moves bits only.
+template <int kStride>
+TESSERA_FORCEINLINE void gatherRows8(const float* base, vint8 idx, vfloat8 (&r)[8]) {
+    alignas(32) int32_t at[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at), idx.v);
+    __m256 z[8], t[8], u[8];
+    for (int l = 0; l < 8; ++l) z[l] = _mm256_loadu_ps(base + kStride * size_t(uint32_t(at[l])));
+    for (int k = 0; k < 4; ++k) {
+        t[2 * k] = _mm256_unpacklo_ps(z[2 * k], z[2 * k + 1]);      // a0 b0 a1 b1 | a4 b4 a5 b5
+        t[2 * k + 1] = _mm256_unpackhi_ps(z[2 * k], z[2 * k + 1]);  // a2 b2 a3 b3 | a6 b6 a7 b7
+    }
+    for (int k = 0; k < 2; ++k) {  // rows 0-3 (k = 0) and 4-7
+        u[4 * k + 0] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], _MM_SHUFFLE(1, 0, 1, 0));      // columns 0 | 4
+        u[4 * k + 1] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], _MM_SHUFFLE(3, 2, 3, 2));      // 1 | 5
+        u[4 * k + 2] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], _MM_SHUFFLE(1, 0, 1, 0));  // 2 | 6
+        u[4 * k + 3] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], _MM_SHUFFLE(3, 2, 3, 2));  // 3 | 7
+    }
+    for (int c = 0; c < 4; ++c) {
+        r[c].v = _mm256_permute2f128_ps(u[c], u[c + 4], 0x20);
+        r[c + 4].v = _mm256_permute2f128_ps(u[c], u[c + 4], 0x31);
+    }
+}
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vfloat8 operator+(vfloat8 a, vfloat8 b) { return _mm256_add_ps(a.v, b.v); }
 TESSERA_FORCEINLINE vfloat8 operator-(vfloat8 a, vfloat8 b) { return _mm256_sub_ps(a.v, b.v); }

@@ -165,6 +165,39 @@ TESSERA_FORCEINLINE void gatherRows4(const float* base, vint16 idx, vfloat16& a,
     c.v = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
     d.v = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
 }
+/// r[c][i] = base[kStride * idx[i] + c] for c < 8: eight floats a row (kStride 3: two
+/// R G B texels side by side and two floats of the next, so the array needs two readable
+/// floats after its last texel pair). One 256-bit load a row, rows l and l + 8 in one ZMM,
+/// then AVX2's 8x8 transpose in each half and one two-source permute a column: half the
+/// loads and index moves of two gatherRows4 for a texture row's texels x and x + 1.
+/// Moves bits only.
+template <int kStride>
+TESSERA_FORCEINLINE void gatherRows8(const float* base, vint16 idx, vfloat16 (&r)[8]) {
+    alignas(64) int32_t at[16];
+    _mm512_store_si512(at, idx.v);
+    auto row = [&](int l) { return _mm256_loadu_ps(base + kStride * size_t(uint32_t(at[l]))); };
+    __m512 z[8];
+    for (int l = 0; l < 8; ++l) z[l] = _mm512_insertf32x8(_mm512_castps256_ps512(row(l)), row(l + 8), 1);
+    __m512 t[8], u[8];
+    for (int k = 0; k < 4; ++k) {
+        t[2 * k] = _mm512_unpacklo_ps(z[2 * k], z[2 * k + 1]);  // per block: a0 b0 a1 b1 (a4 b4 a5 b5)
+        t[2 * k + 1] = _mm512_unpackhi_ps(z[2 * k], z[2 * k + 1]);  // a2 b2 a3 b3 (a6 b6 a7 b7)
+    }
+    for (int k = 0; k < 2; ++k) {  // rows 0-3 (k = 0) and 4-7 of each half
+        u[4 * k + 0] = _mm512_shuffle_ps(t[4 * k], t[4 * k + 2], _MM_SHUFFLE(1, 0, 1, 0));      // columns 0, 4
+        u[4 * k + 1] = _mm512_shuffle_ps(t[4 * k], t[4 * k + 2], _MM_SHUFFLE(3, 2, 3, 2));      // 1, 5
+        u[4 * k + 2] = _mm512_shuffle_ps(t[4 * k + 1], t[4 * k + 3], _MM_SHUFFLE(1, 0, 1, 0));  // 2, 6
+        u[4 * k + 3] = _mm512_shuffle_ps(t[4 * k + 1], t[4 * k + 3], _MM_SHUFFLE(3, 2, 3, 2));  // 3, 7
+    }
+    // Column c (c < 4) is block 0 of u[c] (rows 0-3), block 0 of u[c + 4] (rows 4-7), then
+    // their blocks 2 (rows 8-15); column c + 4 the same from blocks 1 and 3.
+    const __m512i low = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
+    const __m512i high = _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
+    for (int c = 0; c < 4; ++c) {
+        r[c].v = _mm512_permutex2var_ps(u[c], low, u[c + 4]);
+        r[c + 4].v = _mm512_permutex2var_ps(u[c], high, u[c + 4]);
+    }
+}
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vfloat16 operator+(vfloat16 a, vfloat16 b) { return _mm512_add_ps(a.v, b.v); }
 TESSERA_FORCEINLINE vfloat16 operator-(vfloat16 a, vfloat16 b) { return _mm512_sub_ps(a.v, b.v); }

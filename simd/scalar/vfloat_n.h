@@ -282,5 +282,16 @@ TESSERA_FORCEINLINE void gatherRows4(const float* base, vint_n<N> idx, vfloat_n<
         d.v[i] = row[3];
     }
 }
+/// r[c][i] = base[kStride * idx[i] + c] for c < 8: eight floats a row (kStride 3: two
+/// R G B texels side by side and two floats of the next, so the array needs two readable
+/// floats after its last texel pair). One 256-bit load and a transpose on AVX2 and AVX-512,
+/// half the loads of two gatherRows4. Moves bits only.
+template <int kStride, int N>
+TESSERA_FORCEINLINE void gatherRows8(const float* base, vint_n<N> idx, vfloat_n<N> (&r)[8]) {
+    for (int i = 0; i < N; ++i) {
+        const float* row = base + kStride * size_t(uint32_t(idx.v[i]));
+        for (int c = 0; c < 8; ++c) r[c].v[i] = row[c];
+    }
+}
 }  // namespace TESSERA_ISA_NS
 }  // namespace tessera::simd

@@ -122,6 +122,15 @@ TESSERA_FORCEINLINE void gatherRows4(const float* base, vint4 idx, vfloat4& a, v
     c.v = _mm_movelh_ps(t2, t3);
     d.v = _mm_movehl_ps(t3, t2);
 }
+/// r[c][i] = base[kStride * idx[i] + c] for c < 8: eight floats a row (kStride 3: two
+/// R G B texels side by side and two floats of the next, so the array needs two readable
+/// floats after its last texel pair). Two gatherRows4, four floats apart: SSE's registers
+/// hold four floats, so wider rows save no loads here. Moves bits only.
+template <int kStride>
+TESSERA_FORCEINLINE void gatherRows8(const float* base, vint4 idx, vfloat4 (&r)[8]) {
+    gatherRows4<kStride>(base, idx, r[0], r[1], r[2], r[3]);
+    gatherRows4<kStride>(base + 4, idx, r[4], r[5], r[6], r[7]);
+}
 // --- Arithmetic ---
 TESSERA_FORCEINLINE vfloat4 operator+(vfloat4 a, vfloat4 b) { return _mm_add_ps(a.v, b.v); }
 TESSERA_FORCEINLINE vfloat4 operator-(vfloat4 a, vfloat4 b) { return _mm_sub_ps(a.v, b.v); }

@@ -170,6 +170,34 @@ TESSERA_ISA_TEST(VFloat, GatherRows4ReadsFourFloatsAtEachRow) {
     expectRowsGathered<4>();
 }
 
+// gatherRows8 as expectRowsGathered does gatherRows4: eight floats a row, the last row's
+// reaching the array's end.
+template <int kStride>
+void expectRows8Gathered() {
+    std::vector<float> rows(kStride * 63 + 8);
+    for (size_t i = 0; i < rows.size(); ++i) rows[i] = __builtin_bit_cast(float, uint32_t(0x7FC00000u + i * 977u));
+    rows[kStride * 5 + 6] = -0.0f;
+    alignas(64) int32_t at[kLanes];
+    for (int trial = 0; trial < 4; ++trial) {
+        for (int l = 0; l < kLanes; ++l) at[l] = (l * 37 + trial * 11) % 64;
+        at[kLanes - 1] = trial == 0 ? 63 : at[0];
+        at[0] = trial == 1 ? 0 : at[0];
+        at[kLanes / 2] = trial == 2 ? 5 : at[kLanes / 2];
+        vfloatx r[8];
+        gatherRows8<kStride>(rows.data(), vintx::load(at), r);
+        for (int l = 0; l < kLanes; ++l)
+            for (int c = 0; c < 8; ++c)
+                EXPECT_EQ(bitsOf(r[c][l]), bitsOf(rows[size_t(kStride) * size_t(at[l]) + size_t(c)]))
+                    << "stride " << kStride << " lane " << l << " column " << c;
+    }
+}
+
+TESSERA_ISA_TEST(VFloat, GatherRows8ReadsEightFloatsAtEachRow) {
+    expectRows8Gathered<1>();
+    expectRows8Gathered<3>();  // texel pairs of a decoded R G B image
+    expectRows8Gathered<8>();
+}
+
 TESSERA_ISA_TEST(VFloat, Arithmetic) {
     const Match m = Match::NanAsNan;
     expectSameAsScalar("a + b", [](auto t, size_t i) { return t.fa(i) + t.fb(i); }, m);
