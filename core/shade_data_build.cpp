@@ -56,13 +56,6 @@ bool vectorSampled(const scene::Scene& scene, const scene::Material& m) {
     return true;
 }
 
-// The largest sRGB image decoded to float R, G, B for the kernels (12 MiB of floats): an
-// sRGB texel's three bytes otherwise cost three table gathers a sample, most of a
-// magnified texture's sampling (the shared Cube: 512x512, sRGB, filling the frame). Larger
-// images keep their bytes: decoded, they would triple the memory traffic of textures
-// that are minified and bound by it (the shared DamagedHelmet's and Avocado's 2048x2048).
-constexpr size_t kDecodedTexelLimit = size_t(1) << 20;
-
 // Image `index` decoded for ShadeTexture::rgb: scene::byteValueTable(true)'s value of each
 // R, G and B byte, and two floats after the last texel (the kernels' row loads read 8
 // floats from a texel pair's first, 4 from a texel).
@@ -88,7 +81,7 @@ constexpr size_t kPrefetchedTexelBytes = size_t(1) << 20;
 // A textured material's factors and textures for the kernel, its textures appended.
 ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::Material& m,
                                        std::vector<ShadeTexture>& textures,
-                                       std::vector<scene::LargeArray<float>>& decoded) {
+                                       std::vector<scene::LargeArray<float>>& decoded, size_t decodedTexelLimit) {
     ShadeTexturedMaterial t{};
     for (int k = 0; k < 3; ++k) {
         t.baseFactor[k] = m.baseColorFactor[k];
@@ -107,8 +100,8 @@ ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::M
         x.wrapT = uint32_t(ref.wrapT);
         x.set = ref.texCoord ? 1u : 0u;
         x.srgb = image->srgb ? 1u : 0u;
-        x.rgb = image->srgb && image->texelCount() <= kDecodedTexelLimit ? decodedRgb(*image, size_t(ref.image), decoded)
-                                                                          : nullptr;
+        x.rgb = image->srgb && image->texelCount() <= decodedTexelLimit ? decodedRgb(*image, size_t(ref.image), decoded)
+                                                                         : nullptr;
         if (image->texelCount() * (x.rgb ? 12 : 4) >= kPrefetchedTexelBytes) t.prefetchTexels = 1u;
         for (int r = 0; r < 2; ++r)
             for (int c = 0; c < 3; ++c) x.uvTransform[3 * r + c] = ref.uvTransform[c][r];
@@ -217,8 +210,10 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         data.texturedMaterials.reserve(data.materials.size());
         data.decodedRgb.assign(scene.images.size(), {});
         for (const scene::Material& m : scene.materials)
-            data.texturedMaterials.push_back(texturedMaterial(scene, m, data.textures, data.decodedRgb));
-        data.texturedMaterials.push_back(texturedMaterial(scene, scene::Material{}, data.textures, data.decodedRgb));
+            data.texturedMaterials.push_back(
+                texturedMaterial(scene, m, data.textures, data.decodedRgb, data.decodedTexelLimit));
+        data.texturedMaterials.push_back(
+            texturedMaterial(scene, scene::Material{}, data.textures, data.decodedRgb, data.decodedTexelLimit));
         data.texturesFor = &scene;
     }
     const uint32_t defaultMaterial = uint32_t(scene.materials.size());

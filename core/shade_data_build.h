@@ -9,6 +9,7 @@
 // only on the first frame of a scene.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -21,6 +22,16 @@
 namespace tessera {
 
 /// Owns the flat arrays that ShadeFrame points into.
+// The largest sRGB image decoded to float R, G, B for the kernels (2^22 texels, 48 MiB of
+// floats: 2048x2048): an sRGB texel's three bytes otherwise cost three table gathers a
+// sample. Decoded at first this was limited to 2^20 texels, so as not to triple the memory
+// traffic of the minified 2048x2048 images of the shared DamagedHelmet and Avocado; with
+// those images in huge pages and their texels prefetched (shade_isa.cpp), decoding them
+// too ran Avocado 0.92x its frame time, DamagedHelmet 0.89x, WaterBottle 0.99x (1080p,
+// 2 threads, 7 alternated pairs; 0.88x and 0.94x at 1 thread), for 48 MiB more memory an
+// image (DamagedHelmet's peak RSS 121 -> 220 MB). Larger images keep their bytes.
+constexpr size_t kDecodedTexelLimit = size_t(1) << 22;
+
 struct ShadeData {
     std::vector<float> color;   // 4 per vertex (ShadeFrame)
     std::vector<float> normal;  // 3 per vertex + 1 (ShadeFrame); clip and eye are FrameGeometry's
@@ -31,8 +42,10 @@ struct ShadeData {
     std::vector<ShadeMaterial> materials;
     std::vector<ShadeTexturedMaterial> texturedMaterials;  // one per entry of `materials`
     std::vector<ShadeTexture> textures;
-    // sRGB images of at most kDecodedTexelLimit texels decoded once to float R, G, B
-    // (ShadeTexture::rgb), by image; empty where not decoded.
+    // sRGB images of at most decodedTexelLimit texels decoded once to float R, G, B
+    // (ShadeTexture::rgb), by image; empty where not decoded. A test lowers the limit to
+    // shade the images' bytes through the table (larger images take that path).
+    size_t decodedTexelLimit = kDecodedTexelLimit;
     std::vector<scene::LargeArray<float>> decodedRgb;  // huge pages from 4 MiB
     const scene::Scene* texturesFor = nullptr;  // whose textures, textured materials, decodedRgb
     std::vector<ShadeLight> lights;

@@ -453,6 +453,49 @@ TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
     }
 }
 
+// sRGB images past ShadeData::decodedTexelLimit keep their bytes, which the kernels look up
+// in the decode table (no shared scene's image is that large now): with the limit at 0,
+// every sRGB texture takes that path, and the colours still agree with the scalar
+// reference as in the test above, on the planes and DamagedHelmet, on every ISA.
+TEST(Kernels, UndecodedSrgbImagesMatchTheScalarReferenceOnEveryIsa) {
+    std::vector<scene::Scene> scenes;
+    scenes.push_back(texturedPlanes());
+    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/DamagedHelmet/DamagedHelmet.glb"));
+    for (const scene::Scene& s : scenes) {
+        const int w = 300, h = 220;
+        const CameraSetup cam = s.sourcePath.empty() ? planesCamera(w, h) : resolveCamera(s, {}, w, h);
+        for (Isa isa : supportedIsas()) {
+            RenderOptions o;
+            o.isa = isa;
+            Renderer r(s, o);
+            VisibilityBuffer vb;
+            FrameTargets decoded, bytes, reference;
+            r.render(cam, vb, decoded);
+            ShadeData data;
+            data.decodedTexelLimit = 0;
+            buildShadeData(s, r.geometry(), data);
+            size_t srgb = 0;
+            for (const ShadeTexture& x : data.textures) {
+                EXPECT_EQ(x.rgb, nullptr);
+                srgb += x.srgb;
+            }
+            EXPECT_GT(srgb, 0u) << s.sourcePath;
+            bytes.resize(w, h, false, false);
+            shadeRectKernel(selectKernels(isa), data.frame, vb, {0, 0, w, h}, bytes);
+            reference.resize(w, h, false, false);
+            shadeRect(s, r.geometry(), vb, {0, 0, w, h}, reference);
+            double worst = 0;
+            for (size_t i = 0; i < bytes.rgba.size(); ++i)
+                worst = std::max(worst, std::abs(double(bytes.rgba[i]) - reference.rgba[i]) /
+                                            std::max(1.0, std::abs(double(reference.rgba[i]))));
+            EXPECT_LT(worst, 2e-3) << s.sourcePath << " " << isaName(isa);
+            // Decoding moves the table's values, nothing else: the same colours, bit for bit.
+            EXPECT_EQ(std::memcmp(bytes.rgba.data(), decoded.rgba.data(), bytes.rgba.size() * sizeof(float)), 0)
+                << s.sourcePath << " " << isaName(isa);
+        }
+    }
+}
+
 // The textures that sample where the base colour texture does are found (the kernels then
 // reuse its texels and weights, and the test above compares their colours), and no other.
 TEST(Kernels, TexturesSharingTheBaseColoursFootprintAreFound) {
