@@ -420,17 +420,13 @@ TEST(Kernels, ShadingKernelMatchesTheScalarReference) {
     }
 }
 
-// Textured materials shade in the kernel, sampling per lane: on every ISA within the
-// contract's tolerance of the scalar reference (material.cpp's sampleTexture through
-// shade.cpp), on the planes above and on the shared textured scenes.
-TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
-    std::vector<scene::Scene> scenes;
-    scenes.push_back(texturedPlanes());
-    for (const char* path : {"Duck/Duck.glb", "WaterBottle/WaterBottle.gltf", "TextureCoordinateTest/TextureCoordinateTest.glb",
-                             "BoxTextured/BoxTextured.glb", "DamagedHelmet/DamagedHelmet.glb"})
-        scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/" + path));
+// Renders each scene at 300x220 with each supported ISA's kernels (the planes through their
+// own camera, the shared scenes through the default), shades the same VB with the scalar
+// reference, and hands both to `check`.
+template <class Check>
+void renderTexturedOnEveryIsa(const std::vector<scene::Scene>& scenes, Check check) {
+    const int w = 300, h = 220;
     for (const scene::Scene& s : scenes) {
-        const int w = 300, h = 220;
         const CameraSetup cam = s.sourcePath.empty() ? planesCamera(w, h) : resolveCamera(s, {}, w, h);
         for (Isa isa : supportedIsas()) {
             RenderOptions o;
@@ -441,16 +437,40 @@ TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
             r.render(cam, vb, kernel);
             reference.resize(w, h, false, false);
             shadeRect(s, r.geometry(), vb, {0, 0, w, h}, reference);
-            double worst = 0;
-            size_t covered = 0;
-            for (size_t i = 0; i < kernel.rgba.size(); ++i)
-                worst = std::max(worst, std::abs(double(kernel.rgba[i]) - reference.rgba[i]) /
-                                            std::max(1.0, std::abs(double(reference.rgba[i]))));
-            for (uint32_t id : vb.instId) covered += id != kNoId;
-            EXPECT_GT(covered, size_t(w * h / 20)) << s.sourcePath;
-            EXPECT_LT(worst, 2e-3) << s.sourcePath << " " << isaName(isa);
+            check(s, isa, r, vb, kernel, reference);
         }
     }
+}
+
+// The largest difference of two colour targets, relative where a value exceeds 1.
+double worstRelativeError(const FrameTargets& a, const FrameTargets& reference) {
+    double worst = 0;
+    for (size_t i = 0; i < a.rgba.size(); ++i)
+        worst = std::max(worst, std::abs(double(a.rgba[i]) - reference.rgba[i]) /
+                                    std::max(1.0, std::abs(double(reference.rgba[i]))));
+    return worst;
+}
+
+scene::Scene sharedScene(const char* path) {
+    return scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/" + path);
+}
+
+// Textured materials shade in the kernel, sampling per lane: on every ISA within the
+// contract's tolerance of the scalar reference (material.cpp's sampleTexture through
+// shade.cpp), on the planes above and on the shared textured scenes.
+TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
+    std::vector<scene::Scene> scenes;
+    scenes.push_back(texturedPlanes());
+    for (const char* path : {"Duck/Duck.glb", "WaterBottle/WaterBottle.gltf", "TextureCoordinateTest/TextureCoordinateTest.glb",
+                             "BoxTextured/BoxTextured.glb", "DamagedHelmet/DamagedHelmet.glb"})
+        scenes.push_back(sharedScene(path));
+    renderTexturedOnEveryIsa(scenes, [](const scene::Scene& s, Isa isa, const Renderer&, const VisibilityBuffer& vb,
+                                        const FrameTargets& kernel, const FrameTargets& reference) {
+        size_t covered = 0;
+        for (uint32_t id : vb.instId) covered += id != kNoId;
+        EXPECT_GT(covered, vb.instId.size() / 20) << s.sourcePath;
+        EXPECT_LT(worstRelativeError(kernel, reference), 2e-3) << s.sourcePath << " " << isaName(isa);
+    });
 }
 
 // sRGB images past ShadeData::decodedTexelLimit keep their bytes, which the kernels look up
@@ -460,40 +480,26 @@ TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
 TEST(Kernels, UndecodedSrgbImagesMatchTheScalarReferenceOnEveryIsa) {
     std::vector<scene::Scene> scenes;
     scenes.push_back(texturedPlanes());
-    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/DamagedHelmet/DamagedHelmet.glb"));
-    for (const scene::Scene& s : scenes) {
-        const int w = 300, h = 220;
-        const CameraSetup cam = s.sourcePath.empty() ? planesCamera(w, h) : resolveCamera(s, {}, w, h);
-        for (Isa isa : supportedIsas()) {
-            RenderOptions o;
-            o.isa = isa;
-            Renderer r(s, o);
-            VisibilityBuffer vb;
-            FrameTargets decoded, bytes, reference;
-            r.render(cam, vb, decoded);
-            ShadeData data;
-            data.decodedTexelLimit = 0;
-            buildShadeData(s, r.geometry(), data);
-            size_t srgb = 0;
-            for (const ShadeTexture& x : data.textures) {
-                EXPECT_EQ(x.rgb, nullptr);
-                srgb += x.srgb;
-            }
-            EXPECT_GT(srgb, 0u) << s.sourcePath;
-            bytes.resize(w, h, false, false);
-            shadeRectKernel(selectKernels(isa), data.frame, vb, {0, 0, w, h}, bytes);
-            reference.resize(w, h, false, false);
-            shadeRect(s, r.geometry(), vb, {0, 0, w, h}, reference);
-            double worst = 0;
-            for (size_t i = 0; i < bytes.rgba.size(); ++i)
-                worst = std::max(worst, std::abs(double(bytes.rgba[i]) - reference.rgba[i]) /
-                                            std::max(1.0, std::abs(double(reference.rgba[i]))));
-            EXPECT_LT(worst, 2e-3) << s.sourcePath << " " << isaName(isa);
-            // Decoding moves the table's values, nothing else: the same colours, bit for bit.
-            EXPECT_EQ(std::memcmp(bytes.rgba.data(), decoded.rgba.data(), bytes.rgba.size() * sizeof(float)), 0)
-                << s.sourcePath << " " << isaName(isa);
+    scenes.push_back(sharedScene("DamagedHelmet/DamagedHelmet.glb"));
+    renderTexturedOnEveryIsa(scenes, [](const scene::Scene& s, Isa isa, Renderer& r, const VisibilityBuffer& vb,
+                                        const FrameTargets& decoded, const FrameTargets& reference) {
+        ShadeData data;
+        data.decodedTexelLimit = 0;
+        buildShadeData(s, r.geometry(), data);
+        size_t srgb = 0;
+        for (const ShadeTexture& x : data.textures) {
+            EXPECT_EQ(x.rgb, nullptr);
+            srgb += x.srgb;
         }
-    }
+        EXPECT_GT(srgb, 0u) << s.sourcePath;
+        FrameTargets bytes;
+        bytes.resize(vb.width, vb.height, false, false);
+        shadeRectKernel(selectKernels(isa), data.frame, vb, {0, 0, vb.width, vb.height}, bytes);
+        EXPECT_LT(worstRelativeError(bytes, reference), 2e-3) << s.sourcePath << " " << isaName(isa);
+        // Decoding moves the table's values, nothing else: the same colours, bit for bit.
+        EXPECT_EQ(std::memcmp(bytes.rgba.data(), decoded.rgba.data(), bytes.rgba.size() * sizeof(float)), 0)
+            << s.sourcePath << " " << isaName(isa);
+    });
 }
 
 // The textures that sample where the base colour texture does are found (the kernels then
@@ -522,9 +528,8 @@ TEST(Kernels, TexelsArePrefetchedForImagesPastTheCacheAlone) {
         return flags;
     };
     for (uint32_t p : prefetching(texturedPlanes())) EXPECT_EQ(p, 0u);
-    const std::string dir = std::string(TESSERA_SHARED_DIR) + "/scenes/";
-    EXPECT_EQ(prefetching(scene::loadGltf(dir + "BoxTextured/BoxTextured.glb")), std::vector<uint32_t>{0u});
-    EXPECT_EQ(prefetching(scene::loadGltf(dir + "WaterBottle/WaterBottle.gltf")), std::vector<uint32_t>{1u});
+    EXPECT_EQ(prefetching(sharedScene("BoxTextured/BoxTextured.glb")), std::vector<uint32_t>{0u});
+    EXPECT_EQ(prefetching(sharedScene("WaterBottle/WaterBottle.gltf")), std::vector<uint32_t>{1u});
 }
 
 // The kernels decode a linear texture's byte b as float(b) / 255 (shade_isa.cpp's
