@@ -433,12 +433,20 @@ TESSERA_FORCEINLINE vintx nextWrappedTexel(vintx a, vintx i, int32_t size, uint3
 struct Footprint {
     vintx xa, xb, rowA, rowB;  // texel columns, and rows times the width
     vfloatx fx, fy;            // the weights of xb and of rowB
+    // A row's two texels as one pair load (textures 2 texels wide or more): texels lo and
+    // lo + 1, lo = min(xa, xb, width - 2). Away from a repeat wrap xb is xa + 1 or (clamped
+    // or mirrored at an edge) xa itself, so both lie in the pair; aSecond and bSecond say
+    // which of xa and xb is lo + 1, `apart` where either lies farther (xa = width - 1
+    // beside xb = 0), so that lane loads its texels alone.
+    vintx lo;
+    vmaskx aSecond, bSecond, apart;
 };
 // A footprint of zeros for a material without a base colour texture, in registers:
 // Footprint{} was a 384-byte memset (rep stos) in every textured group, 3% of the Cube's
 // shading samples.
 TESSERA_FORCEINLINE Footprint noFootprint() {
-    return {vintx(0), vintx(0), vintx(0), vintx(0), vfloatx(0.0f), vfloatx(0.0f)};
+    const vmaskx none = vintx(0) != vintx(0);
+    return {vintx(0), vintx(0), vintx(0), vintx(0), vfloatx(0.0f), vfloatx(0.0f), vintx(0), none, none, none};
 }
 
 TESSERA_FORCEINLINE Footprint footprintOf(const ShadeTexture& x, const TriangleLanes& t, vfloatx b0, vfloatx b1,
@@ -461,7 +469,8 @@ TESSERA_FORCEINLINE Footprint footprintOf(const ShadeTexture& x, const TriangleL
     const vintx xa = wrapTexels(ix, x.width, x.wrapS), xb = nextWrappedTexel(xa, ix, x.width, x.wrapS);
     const vintx ya = wrapTexels(iy, x.height, x.wrapT), yb = nextWrappedTexel(ya, iy, x.height, x.wrapT);
     const vintx rowA = ya * vintx(x.width), rowB = yb * vintx(x.width);
-    return {xa, xb, rowA, rowB, fx, fy};
+    const vintx lo = min(min(xa, xb), vintx(x.width - 2));
+    return {xa, xb, rowA, rowB, fx, fy, lo, xa != lo, xb != lo, (xa - lo > vintx(1)) | (xb - lo > vintx(1))};
 }
 
 template <bool kRed>
@@ -482,17 +491,16 @@ TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, c
             const vec3x bottom = mix(texel(rowB + xa), texel(rowB + xb), p.fx);
             return mix(top, bottom, p.fy);
         }
-        // A row's texels xa and xb from one 32-byte load a lane (gatherRows8: texels lo and
-        // lo + 1 and two floats more), lo as in rowTexels below; lanes whose texels lie
-        // farther apart (a repeat wrap) load theirs alone. Half the loads for as many
+        // A row's texels xa and xb from one 32-byte load a lane (gatherRows8: the footprint's
+        // pair, texels lo and lo + 1, and two floats more); lanes whose texels lie apart (a
+        // repeat wrap) load theirs alone. Half the loads for as many
         // instructions (callgrind, avx2: +1.3%): the Cube 0.94x its frame time, BoxTextured
         // 0.91x (1080p, 2 threads, avx512, 7 alternated pairs); images unchanged.
-        const vintx lo = min(min(xa, xb), vintx(x.width - 2));
-        const vmaskx aSecond = xa != lo, bSecond = xb != lo;
-        const vmaskx far = lanes & ((xa - lo > vintx(1)) | (xb - lo > vintx(1)));
+        const vmaskx &aSecond = p.aSecond, &bSecond = p.bSecond;
+        const vmaskx far = lanes & p.apart;
         const auto rowPair = [&](vintx row, vec3x& a, vec3x& b) TESSERA_LAMBDA_INLINE {
             vfloatx r[8];
-            gatherRows8<3>(x.rgb, select(lanes, row + lo, vintx(0)), r);
+            gatherRows8<3>(x.rgb, select(lanes, row + p.lo, vintx(0)), r);
             a = {kRed ? select(aSecond, r[3], r[0]) : vfloatx(0.0f), select(aSecond, r[4], r[1]),
                  select(aSecond, r[5], r[2])};
             b = {kRed ? select(bSecond, r[3], r[0]) : vfloatx(0.0f), select(bSecond, r[4], r[1]),
@@ -522,23 +530,20 @@ TESSERA_FORCEINLINE vec3x sampleAt(const ShadeFrame& f, const ShadeTexture& x, c
         return vec3x{kRed ? toFloat(w & vintx(255)) / scale : vfloatx(0.0f), toFloat(srl(w, 8) & vintx(255)) / scale,
                      toFloat(srl(w, 16) & vintx(255)) / scale};
     };
-    // A row's texels xa and xb, as words. Away from a repeat wrap xb is xa + 1 or (clamped
-    // or mirrored at an edge) xa itself, so one 64-bit load a lane fetches both: words lo
-    // and lo + 1, lo = min(xa, xb, width - 2). Lanes whose xa or xb lies past lo + 1 (a
-    // repeat wrap, xa = width - 1 beside xb = 0) gather theirs; lanes off `lanes` read
-    // words 0 and 1. A 1-texel-wide texture gathers both.
+    // A row's texels xa and xb, as words: the footprint's pair in one 64-bit load a lane
+    // (words lo and lo + 1); lanes whose texels lie apart (a repeat wrap) gather theirs,
+    // lanes off `lanes` read words 0 and 1. A 1-texel-wide texture gathers both.
     const auto rowTexels = [&](vintx row, vintx& wa, vintx& wb) TESSERA_LAMBDA_INLINE {
         if (x.width < 2) {
             wa = gather(words, select(lanes, row + xa, vintx(0)));
             wb = gather(words, select(lanes, row + xb, vintx(0)));
             return;
         }
-        const vintx lo = min(min(xa, xb), vintx(x.width - 2));
         vintx first, second;
-        gatherPairs<1>(words, select(lanes, row + lo, vintx(0)), first, second);
-        wa = select(xa == lo, first, second);
-        wb = select(xb == lo, first, second);
-        const vmaskx far = lanes & ((xa - lo > vintx(1)) | (xb - lo > vintx(1)));
+        gatherPairs<1>(words, select(lanes, row + p.lo, vintx(0)), first, second);
+        wa = select(p.aSecond, second, first);
+        wb = select(p.bSecond, second, first);
+        const vmaskx far = lanes & p.apart;
         if (any(far)) {
             wa = select(far, gather(words, select(far, row + xa, vintx(0))), wa);
             wb = select(far, gather(words, select(far, row + xb, vintx(0))), wb);
@@ -614,6 +619,30 @@ TESSERA_FORCEINLINE void prefetchLanes(uintptr_t base, vintx offset) {
     for (int l = 0; l < kLanes; ++l) __builtin_prefetch(reinterpret_cast<const void*>(base + at[l]));
 }
 
+// Perspective-correct barycentrics b1, b2 of the pixel centres (x0 + lane, y) from the
+// clip-space vertices: sum b_i (x_i - ndc.x w_i) = 0 and the same for y (barycentrics.h).
+// Unclamped; the lanes whose system is singular (returned false) get b1 = b2 = 0 there.
+TESSERA_FORCEINLINE vmaskx pixelBarycentrics(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vfloatx& b1,
+                                             vfloatx& b2) {
+    const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
+    const vfloatx px = toFloat(vintx(x0) + vintx(step)) + vfloatx(0.5f);
+    const vfloatx ndcX = px * vfloatx(invW) * vfloatx(2.0f) - vfloatx(1.0f);
+    const vfloatx ndcY = vfloatx(1.0f) - (vfloatx(float(y) + 0.5f) * vfloatx(invH)) * vfloatx(2.0f);
+    const vfloatx a0 = t.clipX[0] - ndcX * t.clipW[0];
+    const vfloatx a1 = t.clipX[1] - ndcX * t.clipW[1];
+    const vfloatx a2 = t.clipX[2] - ndcX * t.clipW[2];
+    const vfloatx d0 = t.clipY[0] - ndcY * t.clipW[0];
+    const vfloatx d1 = t.clipY[1] - ndcY * t.clipW[1];
+    const vfloatx d2 = t.clipY[2] - ndcY * t.clipW[2];
+    const vfloatx m00 = a1 - a0, m01 = a2 - a0, m10 = d1 - d0, m11 = d2 - d0;
+    const vfloatx det = m00 * m11 - m01 * m10;
+    const vmaskx solvable = det != vfloatx(0.0f);
+    const vfloatx invDet = vfloatx(1.0f) / select(solvable, det, vfloatx(1.0f));
+    b1 = select(solvable, (m01 * d0 - a0 * m11) * invDet, vfloatx(0.0f));
+    b2 = select(solvable, (a0 * m10 - m00 * d0) * invDet, vfloatx(0.0f));
+    return solvable;
+}
+
 // Prefetches the texels that the lanes' triangles put under row y's pixels (x0 + lane, y)
 // in the textures of material `tm` (ShadeTexturedMaterial::prefetchTexels): rows A and B
 // at column xa of every image it samples. Called kTexelsAhead rows above, so that the
@@ -627,16 +656,8 @@ constexpr int kTexelsAhead = 2;
 
 TESSERA_FORCEINLINE void prefetchTexelsAt(const ShadeFrame& f, const ShadeTexturedMaterial& tm, const TriangleLanes& t,
                                           int x0, int y) {
-    const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
-    const vfloatx px = toFloat(vintx(x0) + vintx(step)) + vfloatx(0.5f);
-    const vfloatx ndcX = px * vfloatx(invW) * vfloatx(2.0f) - vfloatx(1.0f);
-    const vfloatx ndcY = vfloatx(1.0f) - (vfloatx(float(y) + 0.5f) * vfloatx(invH)) * vfloatx(2.0f);
-    const vfloatx a0 = t.clipX[0] - ndcX * t.clipW[0], d0 = t.clipY[0] - ndcY * t.clipW[0];
-    const vfloatx m00 = (t.clipX[1] - ndcX * t.clipW[1]) - a0, m01 = (t.clipX[2] - ndcX * t.clipW[2]) - a0;
-    const vfloatx m10 = (t.clipY[1] - ndcY * t.clipW[1]) - d0, m11 = (t.clipY[2] - ndcY * t.clipW[2]) - d0;
-    const vfloatx det = m00 * m11 - m01 * m10;
-    const vfloatx invDet = vfloatx(1.0f) / select(det != vfloatx(0.0f), det, vfloatx(1.0f));
-    const vfloatx b1 = (m01 * d0 - a0 * m11) * invDet, b2 = (a0 * m10 - m00 * d0) * invDet;
+    vfloatx b1, b2;
+    pixelBarycentrics(f, t, x0, y, b1, b2);
     const vfloatx b0 = vfloatx(1.0f) - b1 - b2;
     const auto image = [&](const ShadeTexture& x, const Footprint& p) TESSERA_LAMBDA_INLINE {
         const vintx a = p.rowA + p.xa, b = p.rowB + p.xa;
@@ -666,25 +687,10 @@ template <bool kColors, bool kNormals, bool kTextured>
 TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vmaskx covered,
                                        bool doubleSided, bool aovs, float (*out)[kLanes]) {
     const vec3x forward = broadcast3(f.forward);
-    const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
-    // Perspective-correct barycentrics at the pixel centre from the clip-space
-    // vertices: sum b_i (x_i - ndc.x w_i) = 0 and the same for y (barycentrics.h).
-    const vfloatx px = toFloat(vintx(x0) + vintx(step)) + vfloatx(0.5f);
-    const vfloatx ndcX = px * vfloatx(invW) * vfloatx(2.0f) - vfloatx(1.0f);
-    const vfloatx ndcY = vfloatx(1.0f) - (vfloatx(float(y) + 0.5f) * vfloatx(invH)) * vfloatx(2.0f);
-    const vfloatx a0 = t.clipX[0] - ndcX * t.clipW[0];
-    const vfloatx a1 = t.clipX[1] - ndcX * t.clipW[1];
-    const vfloatx a2 = t.clipX[2] - ndcX * t.clipW[2];
-    const vfloatx d0 = t.clipY[0] - ndcY * t.clipW[0];
-    const vfloatx d1 = t.clipY[1] - ndcY * t.clipW[1];
-    const vfloatx d2 = t.clipY[2] - ndcY * t.clipW[2];
-    const vfloatx m00 = a1 - a0, m01 = a2 - a0, m10 = d1 - d0, m11 = d2 - d0;
-    const vfloatx det = m00 * m11 - m01 * m10;
-    const vmaskx solvable = det != vfloatx(0.0f);
-    const vfloatx safeDet = select(solvable, det, vfloatx(1.0f));
-    const vfloatx invDet = vfloatx(1.0f) / safeDet;
-    vfloatx b1 = select(solvable, (m01 * d0 - a0 * m11) * invDet, vfloatx(1.0f / 3.0f));
-    vfloatx b2 = select(solvable, (a0 * m10 - m00 * d0) * invDet, vfloatx(1.0f / 3.0f));
+    vfloatx b1, b2;
+    const vmaskx solvable = pixelBarycentrics(f, t, x0, y, b1, b2);
+    b1 = select(solvable, b1, vfloatx(1.0f / 3.0f));
+    b2 = select(solvable, b2, vfloatx(1.0f / 3.0f));
     // Clamp to the triangle: on-edge centres may sit a rounding error outside.
     b1 = maxZero(b1);
     b2 = maxZero(b2);
