@@ -28,6 +28,8 @@ if(TESSERA_WERROR)
 endif()
 if(TESSERA_SANITIZE)
   add_compile_options(-fsanitize=${TESSERA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # Lets simd/config.h drop inlining that only serves speed (TESSERA_LAMBDA_INLINE).
+  add_compile_definitions(TESSERA_SANITIZED=1)
   # CI builds the tree twice more with sanitizers on 2 cores, so their compile time counts.
   # -O1 (after the build type's -O2 on the command line, so it wins) is what the ASan
   # documentation recommends and halves the compile time of the large kernel TUs (the ASan

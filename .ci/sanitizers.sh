@@ -19,6 +19,26 @@ t0=$(date +%s)
 # rows, Embree's trace rows) on small frames; the full golden suite is too slow under TSan.
 tsan_golden_filter='Watertight.SliverFan*:Watertight.Convex*:Watertight.EyeInside*:Degenerate.*:Clipping.FloorThrough*:Clipping.VerticesAtW*:Orientation.*:DeepDepth.Surfaces*:FiniteOutputs.Hostile*'
 
+# Runs a gtest binary as $(nproc) shards side by side (GTEST_TOTAL_SHARDS), each into its
+# own log, printed after: TSan's tests are serial within a shard, so one process would keep
+# one of CI's two cores idle. Fails if any shard does, after printing every log.
+run_sharded() {
+  local bin="$1" n status=0 i
+  shift
+  n="$(nproc)"
+  local pids=()
+  for ((i = 0; i < n; i++)); do
+    GTEST_TOTAL_SHARDS="$n" GTEST_SHARD_INDEX="$i" "$bin" "$@" > "build/tsan/shard$i.log" 2>&1 &
+    pids+=("$!")
+  done
+  for ((i = 0; i < n; i++)); do
+    wait "${pids[$i]}" || status=1
+    echo "--- shard $((i + 1)) of $n"
+    cat "build/tsan/shard$i.log"
+  done
+  return "$status"
+}
+
 run_tsan() {
   step "ThreadSanitizer self-check (tests/tsan/race_canary.cpp)"
   mkdir -p build/tsan
@@ -44,9 +64,9 @@ run_tsan() {
   cmake --build build/tsan --target tessera_core_tests tessera_golden_tests
 
   step "ThreadSanitizer: core tests"
-  build/tsan/bin/tessera_core_tests
+  run_sharded build/tsan/bin/tessera_core_tests
   step "ThreadSanitizer: threaded golden tests"
-  build/tsan/bin/tessera_golden_tests --gtest_filter="$tsan_golden_filter"
+  run_sharded build/tsan/bin/tessera_golden_tests --gtest_filter="$tsan_golden_filter"
 }
 
 run_fuzz() {

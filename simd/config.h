@@ -17,15 +17,6 @@
 #define TESSERA_NOINLINE __attribute__((noinline))
 #endif
 
-/// TESSERA_FORCEINLINE for a lambda, between its parameters and its body: g++ left the
-/// texel lambdas of the shading kernel's sampleAt outlined, calls that took a third of the
-/// Cube's frame (perf), their vectors passed through memory; inlined, 0.93x its frame time.
-#if defined(_MSC_VER)
-#define TESSERA_LAMBDA_INLINE
-#else
-#define TESSERA_LAMBDA_INLINE __attribute__((always_inline))
-#endif
-
 /// Makes an x86 vector register's value opaque to the optimizer, at no run-time cost. For
 /// conversions g++ would otherwise constant-fold by C rules (cvttps2dq of NaN to 0, not to
 /// the INT32_MIN the instruction gives).
@@ -61,6 +52,19 @@
 #define TESSERA_ISA_IS_SSE41 (TESSERA_ISA_ID == 2)
 #define TESSERA_ISA_IS_AVX2 (TESSERA_ISA_ID == 3)
 #define TESSERA_ISA_IS_AVX512 (TESSERA_ISA_ID == 4)
+
+/// TESSERA_FORCEINLINE for a lambda, between its parameters and its body: g++ left the
+/// texel lambdas of the shading kernel's sampleAt outlined, calls that took a third of the
+/// Cube's frame (perf), their vectors passed through memory; inlined, 0.93x its frame time.
+/// Only a speed matter, so not forced where speed is not the point, the scalar reference and
+/// the sanitizer builds (TESSERA_SANITIZED, from CMake): there it doubled g++'s time on the
+/// shading TU (scalar at -O3: 201 s against 116; avx2 under ASan + UBSan: 268 s against 121),
+/// the two longest compiles of CI.
+#if defined(_MSC_VER) || TESSERA_ISA_IS_SCALAR || defined(TESSERA_SANITIZED)
+#define TESSERA_LAMBDA_INLINE
+#else
+#define TESSERA_LAMBDA_INLINE __attribute__((always_inline))
+#endif
 
 // The MOC guard: a TU that claims an ISA must be compiled with every flag of that ISA
 // (simd/isa.cmake), or its code would silently be the baseline's. MSVC's /arch flags define

@@ -457,32 +457,26 @@ scene::Scene sharedScene(const char* path) {
 
 // Textured materials shade in the kernel, sampling per lane: on every ISA within the
 // contract's tolerance of the scalar reference (material.cpp's sampleTexture through
-// shade.cpp), on the planes above and on the shared textured scenes.
+// shade.cpp), on the planes above and on the shared textured scenes. Then again with
+// ShadeData::decodedTexelLimit at 0: sRGB images past the limit keep their bytes, which
+// the kernels look up in the decode table (no shared scene's image is that large now), and
+// the colours are the decoded path's, bit for bit: decoding moves the table's values,
+// nothing else. One render per scene and ISA serves both (each decodes DamagedHelmet's and
+// WaterBottle's 2048x2048 images, most of this test's time under the sanitizers).
 TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
     std::vector<scene::Scene> scenes;
     scenes.push_back(texturedPlanes());
     for (const char* path : {"Duck/Duck.glb", "WaterBottle/WaterBottle.gltf", "TextureCoordinateTest/TextureCoordinateTest.glb",
                              "BoxTextured/BoxTextured.glb", "DamagedHelmet/DamagedHelmet.glb"})
         scenes.push_back(sharedScene(path));
-    renderTexturedOnEveryIsa(scenes, [](const scene::Scene& s, Isa isa, const Renderer&, const VisibilityBuffer& vb,
-                                        const FrameTargets& kernel, const FrameTargets& reference) {
+    size_t undecodedScenes = 0;
+    renderTexturedOnEveryIsa(scenes, [&](const scene::Scene& s, Isa isa, Renderer& r, const VisibilityBuffer& vb,
+                                         const FrameTargets& kernel, const FrameTargets& reference) {
         size_t covered = 0;
         for (uint32_t id : vb.instId) covered += id != kNoId;
         EXPECT_GT(covered, vb.instId.size() / 20) << s.sourcePath;
         EXPECT_LT(worstRelativeError(kernel, reference), 2e-3) << s.sourcePath << " " << isaName(isa);
-    });
-}
 
-// sRGB images past ShadeData::decodedTexelLimit keep their bytes, which the kernels look up
-// in the decode table (no shared scene's image is that large now): with the limit at 0,
-// every sRGB texture takes that path, and the colours still agree with the scalar
-// reference as in the test above, on the planes and DamagedHelmet, on every ISA.
-TEST(Kernels, UndecodedSrgbImagesMatchTheScalarReferenceOnEveryIsa) {
-    std::vector<scene::Scene> scenes;
-    scenes.push_back(texturedPlanes());
-    scenes.push_back(sharedScene("DamagedHelmet/DamagedHelmet.glb"));
-    renderTexturedOnEveryIsa(scenes, [](const scene::Scene& s, Isa isa, Renderer& r, const VisibilityBuffer& vb,
-                                        const FrameTargets& decoded, const FrameTargets& reference) {
         ShadeData data;
         data.decodedTexelLimit = 0;
         buildShadeData(s, r.geometry(), data);
@@ -491,15 +485,16 @@ TEST(Kernels, UndecodedSrgbImagesMatchTheScalarReferenceOnEveryIsa) {
             EXPECT_EQ(x.rgb, nullptr);
             srgb += x.srgb;
         }
-        EXPECT_GT(srgb, 0u) << s.sourcePath;
+        if (srgb == 0) return;
+        undecodedScenes += isa == Isa::Scalar;
         FrameTargets bytes;
         bytes.resize(vb.width, vb.height, false, false);
         shadeRectKernel(selectKernels(isa), data.frame, vb, {0, 0, vb.width, vb.height}, bytes);
-        EXPECT_LT(worstRelativeError(bytes, reference), 2e-3) << s.sourcePath << " " << isaName(isa);
-        // Decoding moves the table's values, nothing else: the same colours, bit for bit.
-        EXPECT_EQ(std::memcmp(bytes.rgba.data(), decoded.rgba.data(), bytes.rgba.size() * sizeof(float)), 0)
-            << s.sourcePath << " " << isaName(isa);
+        EXPECT_LT(worstRelativeError(bytes, reference), 2e-3) << s.sourcePath << " undecoded " << isaName(isa);
+        EXPECT_EQ(std::memcmp(bytes.rgba.data(), kernel.rgba.data(), bytes.rgba.size() * sizeof(float)), 0)
+            << s.sourcePath << " undecoded " << isaName(isa);
     });
+    EXPECT_EQ(undecodedScenes, scenes.size());  // every one of them has sRGB textures
 }
 
 // The textures that sample where the base colour texture does are found (the kernels then
@@ -514,22 +509,45 @@ TEST(Kernels, TexturesSharingTheBaseColoursFootprintAreFound) {
 }
 
 // The kernels prefetch texels (shade_isa.cpp prefetchTexelsAt) for the materials with an
-// image past a core's L2 cache, as shade_data_build.cpp sizes them, and only those: the
-// planes' images of a few texels and BoxTextured's 256x256 (768 KiB decoded) stay in
-// cache; WaterBottle's 2048x2048 (16 MiB of bytes) does not. The prefetches change no
-// value: the textured test above shades WaterBottle with them.
+// image of 1 MiB or more, about a core's L2 cache, as the kernels hold it
+// (shade_data_build.cpp): 12 bytes a texel for a decoded sRGB image, 4 for an undecoded or
+// a linear one. On the planes, whose images are a few texels, with one image grown to
+// either side of the line; and on BoxTextured, 256x256 (768 KiB decoded), which stays in
+// cache. The prefetches change no value: the textured test above shades WaterBottle's
+// 2048x2048 images with them.
 TEST(Kernels, TexelsArePrefetchedForImagesPastTheCacheAlone) {
-    const auto prefetching = [](const scene::Scene& s) {
+    const auto prefetching = [](const scene::Scene& s, size_t decodedTexelLimit = kDecodedTexelLimit) {
         ShadeData data;
+        data.decodedTexelLimit = decodedTexelLimit;
         buildShadeData(s, transformVertices(s, resolveCamera(s, {}, 64, 48)), data);
         std::vector<uint32_t> flags;
         for (const ShadeTexturedMaterial& m : data.texturedMaterials)
             if (m.baseTexture >= 0) flags.push_back(m.prefetchTexels);
         return flags;
     };
-    for (uint32_t p : prefetching(texturedPlanes())) EXPECT_EQ(p, 0u);
+    const std::vector<uint32_t> none{0u, 0u}, first{1u, 0u};  // the planes' textured materials a, b
+    EXPECT_EQ(prefetching(texturedPlanes()), none);
+    // The planes with material a's base colour (sRGB) or metallic-roughness (linear) image
+    // replaced by a row of `texels` texels.
+    const auto grown = [](bool srgb, int texels) {
+        scene::Scene s = texturedPlanes();
+        const scene::Material& a = s.materials[0];
+        scene::Image& im = s.images[size_t(srgb ? a.baseColorTexture.image : a.metallicRoughnessTexture.image)];
+        EXPECT_EQ(im.srgb, srgb);
+        im.width = texels;
+        im.height = 1;
+        im.rgba8.resize(4 * size_t(texels));
+        for (size_t i = 0; i < im.rgba8.size(); ++i) im.rgba8[i] = uint8_t((i * 2654435761u) >> 24);
+        return s;
+    };
+    const int decodedLine = ((1 << 20) + 11) / 12, byteLine = (1 << 20) / 4;  // the fewest texels of 1 MiB
+    EXPECT_EQ(prefetching(grown(true, decodedLine - 1)), none);
+    EXPECT_EQ(prefetching(grown(true, decodedLine)), first);
+    EXPECT_EQ(prefetching(grown(true, byteLine - 1), 0), none);
+    EXPECT_EQ(prefetching(grown(true, byteLine), 0), first);
+    EXPECT_EQ(prefetching(grown(false, byteLine - 1)), none);
+    EXPECT_EQ(prefetching(grown(false, byteLine)), first);
     EXPECT_EQ(prefetching(sharedScene("BoxTextured/BoxTextured.glb")), std::vector<uint32_t>{0u});
-    EXPECT_EQ(prefetching(sharedScene("WaterBottle/WaterBottle.gltf")), std::vector<uint32_t>{1u});
 }
 
 // The kernels decode a linear texture's byte b as float(b) / 255 (shade_isa.cpp's
