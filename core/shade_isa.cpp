@@ -138,12 +138,20 @@ TESSERA_SHADE_OUTLINED vec3x blinnPhong(const vec3x& n, vfloatx invN, const vec3
     const vfloatx nDotL = dot(n, l);
     const vfloatx diffuse = maxZero(nDotL * invN);
     const vec3x b = (l + e) * vfloatx(0.5f);
-    const vfloatx bLen = sqrt(dot(b, b));
-    const vmaskx specOk = ok & eyeOk & (nDotL > vfloatx(0.0f)) & (bLen > vfloatx(0.0f));
-    const vfloatx cosHalf = maxZero(dot(n, b) * invN / select(specOk, bLen, vfloatx(1.0f)));
+    const vfloatx bb = dot(b, b), nDotB = dot(n, b) * invN;
+    const vmaskx specOk = ok & eyeOk & (nDotL > vfloatx(0.0f)) & (bb > vfloatx(0.0f)) & (nDotB > vfloatx(0.0f));
+    // The half angle's squared cosine, and cos^e as (cos^2)^(e/2): no square root on the way
+    // into pow, whose chain of dependent operations is the longest of the kernel (perf).
+    const vfloatx cos2 = (nDotB * nDotB) / select(specOk, bb, vfloatx(1.0f));
     const vmaskx linear = exponent == vfloatx(1.0f);
-    // simd/math.h: the same bits on every ISA, within 2e-7 (1 + |e log2 x|) of the exact power.
-    const vfloatx power = all(linear | ~specOk) ? cosHalf : select(linear, cosHalf, simd::pow(cosHalf, exponent));
+    vfloatx power;
+    if (all(linear | ~specOk)) {
+        power = sqrt(cos2);
+    } else {
+        // simd/math.h: the same bits on every ISA, within 2e-7 (1 + |e log2 x|) of the exact power.
+        power = simd::pow(cos2, exponent * vfloatx(0.5f));
+        if (any(linear & specOk)) power = select(linear, sqrt(cos2), power);
+    }
     const vfloatx spec = select(specOk, power, vfloatx(0.0f));
     const vfloatx d = select(ok, diffuse, vfloatx(0.0f));
     return {radiance.x * (rDiffuse.x * d + rSpecular.x * spec), radiance.y * (rDiffuse.y * d + rSpecular.y * spec),

@@ -23,7 +23,9 @@ inline namespace TESSERA_ISA_NS {
 /// s = (m - 1) / (m + 1), atanh's series to s^9 (|s| <= 0.172: truncation below 2e-9,
 /// relative, also next to x = 1); y = e (k + log2 m); then 2^y = 2^n 2^r with n = round(y),
 /// r = y - n in [-1/2, 1/2] (exact), 2^r by its Taylor series to r^7 (truncation 5e-9), and
-/// 2^n applied in two halves so that a denormal result is rounded once.
+/// 2^n applied in two halves so that a denormal result is rounded once. Both series in
+/// Estrin's order, not Horner's: pow is one long chain of dependent operations, the longest
+/// of the shading kernel, and Estrin's halves its polynomials' part of it (the same error).
 template <class F>
     requires(F::kLanes > 0)
 TESSERA_FORCEINLINE F pow(F x, F e) {
@@ -39,7 +41,7 @@ TESSERA_FORCEINLINE F pow(F x, F e) {
     const F f = m - F(1.0f);                     // exact (Sterbenz)
     const F s = f / (f + F(2.0f));
     const F z = s * s;
-    const F series = ((F(1.0f / 9.0f) * z + F(1.0f / 7.0f)) * z + F(1.0f / 5.0f)) * z + F(1.0f / 3.0f);
+    const F series = (F(1.0f / 3.0f) + F(1.0f / 5.0f) * z) + (z * z) * (F(1.0f / 7.0f) + F(1.0f / 9.0f) * z);
     const F t = s * F(2.8853900817779268f);      // 2 / ln 2
     const F log2x = toFloat(k) + (t + t * (z * series));
 
@@ -49,15 +51,13 @@ TESSERA_FORCEINLINE F pow(F x, F e) {
     y = min(y, F(130.0f));
     const F n = round(y);
     const F r = y - n;                           // exact, in [-1/2, 1/2]
-    // Taylor coefficients ln2^i / i!.
-    F p = F(1.5252733804059841e-5f);
-    p = p * r + F(1.5403530393381610e-4f);
-    p = p * r + F(1.3333558146428443e-3f);
-    p = p * r + F(9.6181291076284772e-3f);
-    p = p * r + F(5.5504108664821580e-2f);
-    p = p * r + F(2.4022650695910071e-1f);
-    p = p * r + F(6.9314718055994531e-1f);
-    p = p * r + F(1.0f);
+    // Taylor coefficients ln2^i / i!, in Estrin's order.
+    const F r2 = r * r;
+    const F p01 = F(1.0f) + F(6.9314718055994531e-1f) * r;
+    const F p23 = F(2.4022650695910071e-1f) + F(5.5504108664821580e-2f) * r;
+    const F p45 = F(9.6181291076284772e-3f) + F(1.3333558146428443e-3f) * r;
+    const F p67 = F(1.5403530393381610e-4f) + F(1.5252733804059841e-5f) * r;
+    const F p = (p01 + r2 * p23) + (r2 * r2) * (p45 + r2 * p67);
     const I ni = toInt(n);
     const I n1 = ni >> 1;                        // both halves in [-80, 65]: exact powers of two
     F result = (p * exp2i(n1)) * exp2i(ni - n1);  // the first product exact, the second rounds once
