@@ -8,7 +8,7 @@
 #         golden tests with tests/tsan/suppressions.txt (see tests/tsan/README.md);
 #   fuzz  the libFuzzer target of the glTF/GLB loader (build/fuzz, clang-14): the
 #         regression files, then FUZZ_SECONDS (default 150) of fuzzing (tests/fuzz/).
-# Usage: .ci/sanitizers.sh [tsan|fuzz|all] (default all). Budget on 2 cores: about 12 min.
+# Usage: .ci/sanitizers.sh [tsan|fuzz|all] (default all). Budget on 2 cores: about 10 min.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 job="${1:-all}"
