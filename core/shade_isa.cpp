@@ -629,9 +629,9 @@ TESSERA_FORCEINLINE void prefetchLanes(uintptr_t base, vintx offset) {
 
 // Perspective-correct barycentrics b1, b2 of the pixel centres (x0 + lane, y) from the
 // clip-space vertices: sum b_i (x_i - ndc.x w_i) = 0 and the same for y (barycentrics.h).
-// Unclamped; the lanes whose system is singular (returned false) get b1 = b2 = 0 there.
-TESSERA_FORCEINLINE vmaskx pixelBarycentrics(const ShadeFrame& f, const TriangleLanes& t, int x0, int y, vfloatx& b1,
-                                             vfloatx& b2) {
+// Unclamped; the lanes whose system is singular get b1 = b2 = `singular`.
+TESSERA_FORCEINLINE void pixelBarycentrics(const ShadeFrame& f, const TriangleLanes& t, int x0, int y,
+                                           vfloatx singular, vfloatx& b1, vfloatx& b2) {
     const float invW = 1.0f / float(f.width), invH = 1.0f / float(f.height);
     const vfloatx px = toFloat(vintx(x0) + vintx(step)) + vfloatx(0.5f);
     const vfloatx ndcX = px * vfloatx(invW) * vfloatx(2.0f) - vfloatx(1.0f);
@@ -646,9 +646,8 @@ TESSERA_FORCEINLINE vmaskx pixelBarycentrics(const ShadeFrame& f, const Triangle
     const vfloatx det = m00 * m11 - m01 * m10;
     const vmaskx solvable = det != vfloatx(0.0f);
     const vfloatx invDet = vfloatx(1.0f) / select(solvable, det, vfloatx(1.0f));
-    b1 = select(solvable, (m01 * d0 - a0 * m11) * invDet, vfloatx(0.0f));
-    b2 = select(solvable, (a0 * m10 - m00 * d0) * invDet, vfloatx(0.0f));
-    return solvable;
+    b1 = select(solvable, (m01 * d0 - a0 * m11) * invDet, singular);
+    b2 = select(solvable, (a0 * m10 - m00 * d0) * invDet, singular);
 }
 
 // Prefetches the texels that the lanes' triangles put under row y's pixels (x0 + lane, y)
@@ -665,7 +664,7 @@ constexpr int kTexelsAhead = 2;
 TESSERA_FORCEINLINE void prefetchTexelsAt(const ShadeFrame& f, const ShadeTexturedMaterial& tm, const TriangleLanes& t,
                                           int x0, int y) {
     vfloatx b1, b2;
-    pixelBarycentrics(f, t, x0, y, b1, b2);
+    pixelBarycentrics(f, t, x0, y, vfloatx(0.0f), b1, b2);
     const vfloatx b0 = vfloatx(1.0f) - b1 - b2;
     const auto image = [&](const ShadeTexture& x, const Footprint& p) TESSERA_LAMBDA_INLINE {
         const vintx a = p.rowA + p.xa, b = p.rowB + p.xa;
@@ -696,9 +695,7 @@ TESSERA_SHADE_OUTLINED void shadeLanes(const ShadeFrame& f, const TriangleLanes&
                                        bool doubleSided, bool aovs, float (*out)[kLanes]) {
     const vec3x forward = broadcast3(f.forward);
     vfloatx b1, b2;
-    const vmaskx solvable = pixelBarycentrics(f, t, x0, y, b1, b2);
-    b1 = select(solvable, b1, vfloatx(1.0f / 3.0f));
-    b2 = select(solvable, b2, vfloatx(1.0f / 3.0f));
+    pixelBarycentrics(f, t, x0, y, vfloatx(1.0f / 3.0f), b1, b2);
     // Clamp to the triangle: on-edge centres may sit a rounding error outside.
     b1 = maxZero(b1);
     b2 = maxZero(b2);
