@@ -257,7 +257,9 @@ SceneRow runScene(const PeerOptions& o, const std::string& arg, int threads, int
     SceneRow row;
     row.label = sceneLabel(arg);
     const auto tLoad = Clock::now();
-    const scene::Scene scene = tools::loadSceneArgument(arg);
+    // With the vertex order that Tessera's renderer of many frames walks (the same
+    // images; its cost is in the load time).
+    const scene::Scene scene = tools::loadSceneArgument(arg, o.common.render.spatialOrder.value_or(true));
     const double loadMs = msSince(tLoad);
     const CameraSetup camera = tools::cameraFor(scene, o.common);
     row.triangles = scene.triangleCount();

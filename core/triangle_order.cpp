@@ -116,4 +116,45 @@ TriangleOrders spatialOrders(const scene::Scene& scene, bool always) {
     return orders;
 }
 
+namespace {
+
+// a[newOf[v]] = old a[v] for every vertex v; an empty array (no such attribute) stays so.
+template <class T>
+void permuteVertices(std::vector<T>& a, const std::vector<uint32_t>& newOf) {
+    if (a.empty()) return;
+    std::vector<T> moved(a.size());
+    for (size_t v = 0; v < a.size(); ++v) moved[newOf[v]] = a[v];
+    a = std::move(moved);
+}
+
+}  // namespace
+
+void orderVerticesAlongWalks(scene::Scene& scene) {
+    const TriangleOrders orders = spatialOrders(scene);
+    for (size_t p = 0; p < scene.primitives.size(); ++p) {
+        const TriangleOrder* order = orders.of(p);
+        if (!order) continue;
+        scene::Primitive& prim = scene.primitives[p];
+        const size_t n = prim.positions.size();
+        const auto perVertex = [&](size_t size) { return size == 0 || size == n; };
+        if (n >= size_t(UINT32_MAX) || !perVertex(prim.normals.size()) || !perVertex(prim.uv0.size()) ||
+            !perVertex(prim.uv1.size()) || !perVertex(prim.colors.size()) ||
+            !std::all_of(prim.indices.begin(), prim.indices.end(), [&](uint32_t i) { return i < n; }))
+            continue;
+        constexpr uint32_t kUnseen = UINT32_MAX;
+        std::vector<uint32_t> newOf(n, kUnseen);
+        uint32_t next = 0;
+        for (const uint32_t v : order->indices)
+            if (newOf[v] == kUnseen) newOf[v] = next++;
+        for (uint32_t& v : newOf)
+            if (v == kUnseen) v = next++;
+        permuteVertices(prim.positions, newOf);
+        permuteVertices(prim.normals, newOf);
+        permuteVertices(prim.uv0, newOf);
+        permuteVertices(prim.uv1, newOf);
+        permuteVertices(prim.colors, newOf);
+        for (uint32_t& i : prim.indices) i = newOf[i];
+    }
+}
+
 }  // namespace tessera

@@ -64,4 +64,18 @@ TriangleOrder spatialOrderOf(const scene::Primitive& prim);
 /// narrow the runs kMinSpreadGain times (the others empty: walked as stored).
 TriangleOrders spatialOrders(const scene::Scene& scene, bool always = false);
 
+/// Renumbers the vertices of every primitive that spatialOrders walks along its curve (the
+/// default choice) in the order that walk first reaches them; vertices no triangle uses
+/// follow, in their own order. Every per-vertex array moves with its vertex and the
+/// indices are rewritten, so each triangle keeps its primId, its vertices in their order
+/// and all their values: the images are the same bit for bit. A mesh stored in scan order
+/// keeps its vertices in that order too, so along the curve every group of triangles read
+/// rows from a few strips far apart in memory: the front end's and the shading's vertex
+/// reads were a chain of cache misses (on the Stanford dragon, cachegrind with a 1 MiB
+/// last level: the classifier's, records kernel's and shading's read misses 1.84M -> 1.34M).
+/// Once per scene, before a Renderer and any reference take it (tools::loadSceneArgument);
+/// a primitive with an index out of range, or an attribute array not one a vertex, is
+/// left alone.
+void orderVerticesAlongWalks(scene::Scene& scene);
+
 }  // namespace tessera

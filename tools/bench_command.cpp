@@ -93,7 +93,9 @@ int benchCommand(int argc, char** argv) {
     nlohmann::json results = nlohmann::json::array();
     const int threads = o.render.threads > 0 ? o.render.threads : int(std::thread::hardware_concurrency());
     for (const std::string& arg : o.scenes) {
-        const scene::Scene scene = loadSceneArgument(arg);
+        // Vertices in the curve's order wherever A's renderer walks it (B, with --versus,
+        // draws the same scene).
+        const scene::Scene scene = loadSceneArgument(arg, o.render.spatialOrder.value_or(true));
         const CameraSetup camera = cameraFor(scene, o);
         Renderer renderer(scene, o.render);
         std::optional<Renderer> other;

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "core/triangle_order.h"
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
 #include "simd/isa.h"
@@ -141,9 +142,11 @@ CommonOptions parseCommonOptions(int argc, char** argv, int first) {
     return o;
 }
 
-scene::Scene loadSceneArgument(const std::string& argument) {
-    if (argument.rfind("builtin:", 0) == 0) return scene::makeBuiltinScene(argument.substr(8));
-    return scene::loadGltf(argument);
+scene::Scene loadSceneArgument(const std::string& argument, bool orderVertices) {
+    scene::Scene scene =
+        argument.rfind("builtin:", 0) == 0 ? scene::makeBuiltinScene(argument.substr(8)) : scene::loadGltf(argument);
+    if (orderVertices) orderVerticesAlongWalks(scene);  // the same images, fewer cache misses
+    return scene;
 }
 
 CameraSetup cameraFor(const scene::Scene& scene, const CommonOptions& options) {

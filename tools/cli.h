@@ -45,9 +45,12 @@ struct CommonOptions {
 /// Parses argv[first..argc). Throws UsageError naming the bad flag.
 CommonOptions parseCommonOptions(int argc, char** argv, int first);
 
-/// Loads a scene argument: a .gltf/.glb path, or "builtin:NAME" (procedural.h).
-/// Throws scene::LoadError / std::invalid_argument with a message naming the input.
-scene::Scene loadSceneArgument(const std::string& argument);
+/// Loads a scene argument: a .gltf/.glb path, or "builtin:NAME" (procedural.h); with
+/// `orderVertices`, its vertices in the order the front end's curve walks them
+/// (core/triangle_order.h orderVerticesAlongWalks: the same images, for renderers that
+/// draw many frames along the curve). Throws scene::LoadError / std::invalid_argument
+/// with a message naming the input.
+scene::Scene loadSceneArgument(const std::string& argument, bool orderVertices = false);
 
 /// The camera for a scene and the options, with warnings printed to stderr.
 CameraSetup cameraFor(const scene::Scene& scene, const CommonOptions& options);

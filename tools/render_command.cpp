@@ -19,7 +19,8 @@ int renderCommand(int argc, char** argv) {
     if (o.output.empty()) throw UsageError("render: -o OUT.{exr,png,ppm} is required");
     if (o.scenes.size() > 1) throw UsageError("render: one scene at a time");
     const std::string sceneArg = o.scenes.empty() ? "builtin:demo" : o.scenes[0];
-    const scene::Scene scene = loadSceneArgument(sceneArg);
+    // One frame: the curve, and so its vertex order, only where --spatial-order asks.
+    const scene::Scene scene = loadSceneArgument(sceneArg, o.render.spatialOrder.value_or(false));
     for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
     const CameraSetup camera = cameraFor(scene, o);
 

@@ -7,6 +7,8 @@
 // depth tie to the lower (instId, primId) whatever order the triangles arrive in, checked
 // here on identical triangles walked backwards and shuffled, on every ISA, and through the
 // whole renderer on real and procedural scenes against the renderer without the order.
+// The vertices renumbered along the walk (orderVerticesAlongWalks) must keep every
+// triangle's values and give the same images.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -322,6 +324,118 @@ TEST(TriangleOrder, RendererGivesTheSameVisibilityBufferWithAndWithout) {
                     test::expectSameBuffers(got, want[c], s.sourcePath + " camera " + std::to_string(c) + " " +
                                                         isaName(isa) + " threads " + std::to_string(threads));
                 }
+            }
+        }
+    }
+}
+
+// A shuffled sphere (walked along the curve) with every attribute array, each vertex's
+// values its own, and a vertex no triangle uses.
+scene::Scene sceneWithEveryAttribute() {
+    scene::Primitive p = shuffled(scene::makeSphere(100, 150), 2);
+    const size_t n = p.positions.size();
+    p.normals.resize(n);
+    p.uv0.resize(n);
+    p.uv1.resize(n);
+    p.colors.resize(n);
+    for (size_t v = 0; v < n; ++v) {
+        const float f = float(v);
+        p.normals[v] = {f, -f, 0.5f * f};
+        p.uv0[v] = {f, 1.0f / (f + 1.0f)};
+        p.uv1[v] = {-f, f * f};
+        p.colors[v] = {f, 2.0f * f, 3.0f * f, 1.0f};
+    }
+    p.positions.push_back({0.0f, 0.0f, 0.0f});  // unused
+    p.normals.push_back({1.0f, 0.0f, 0.0f});
+    p.uv0.push_back({0.25f, 0.5f});
+    p.uv1.push_back({0.75f, 0.5f});
+    p.colors.push_back({1.0f, 0.0f, 1.0f, 1.0f});
+    return sceneOf(std::move(p), false);
+}
+
+TEST(TriangleOrder, VerticesAlongTheWalkKeepEveryTrianglesValues) {
+    const scene::Scene before = sceneWithEveryAttribute();
+    ASSERT_NE(spatialOrders(before).of(0), nullptr);
+    scene::Scene after = before;
+    orderVerticesAlongWalks(after);
+    const scene::Primitive &a = before.primitives[0], &b = after.primitives[0];
+    ASSERT_EQ(b.positions.size(), a.positions.size());
+    ASSERT_EQ(b.indices.size(), a.indices.size());
+    EXPECT_NE(b.indices, a.indices);  // renumbered
+    // Each triangle (primId) keeps its vertices, in their order, with all their values.
+    const auto same = [](const auto& x, const auto& y) { return std::memcmp(&x, &y, sizeof(x)) == 0; };
+    for (size_t i = 0; i < a.indices.size(); ++i) {
+        const uint32_t va = a.indices[i], vb = b.indices[i];
+        ASSERT_TRUE(same(a.positions[va], b.positions[vb])) << i;
+        ASSERT_TRUE(same(a.normals[va], b.normals[vb])) << i;
+        ASSERT_TRUE(same(a.uv0[va], b.uv0[vb])) << i;
+        ASSERT_TRUE(same(a.uv1[va], b.uv1[vb])) << i;
+        ASSERT_TRUE(same(a.colors[va], b.colors[vb])) << i;
+    }
+    // The walk (the same triangles in the same order) now reaches vertices 0, 1, 2, ... in
+    // turn; the unused vertex comes last, its values kept.
+    const TriangleOrders walk = spatialOrders(after);
+    ASSERT_NE(walk.of(0), nullptr);
+    EXPECT_EQ(walk.of(0)->primIdOf, spatialOrders(before).of(0)->primIdOf);
+    uint32_t next = 0;
+    std::vector<bool> seen(b.positions.size(), false);
+    for (const uint32_t v : walk.of(0)->indices) {
+        if (seen[v]) continue;
+        ASSERT_EQ(v, next) << "the walk's vertex " << next << " is numbered " << v;
+        seen[v] = true;
+        ++next;
+    }
+    EXPECT_EQ(next, b.positions.size() - 1);
+    EXPECT_TRUE(same(b.positions.back(), a.positions.back()));
+    EXPECT_TRUE(same(b.colors.back(), a.colors.back()));
+}
+
+TEST(TriangleOrder, VerticesStayWhereTheStoredOrderIsWalkedOrTheMeshIsBroken) {
+    // Walked as stored: no renumbering.
+    for (const scene::Scene& s : {sceneOf(scene::makeSphere(100, 150), false), scene::makeBuiltinScene("heightfield:20000")}) {
+        scene::Scene after = s;
+        orderVerticesAlongWalks(after);
+        EXPECT_EQ(after.primitives[0].indices, s.primitives[0].indices) << s.sourcePath;
+        EXPECT_EQ(after.primitives[0].positions, s.primitives[0].positions) << s.sourcePath;
+    }
+    // An index out of range, or an attribute array not one a vertex: left alone, no crash.
+    scene::Scene outOfRange = sceneWithEveryAttribute();
+    outOfRange.primitives[0].indices[4] = uint32_t(outOfRange.primitives[0].positions.size());
+    scene::Scene shortArray = sceneWithEveryAttribute();
+    shortArray.primitives[0].uv1.pop_back();
+    for (const scene::Scene& s : {outOfRange, shortArray}) {
+        scene::Scene after = s;
+        orderVerticesAlongWalks(after);
+        EXPECT_EQ(after.primitives[0].indices, s.primitives[0].indices);
+        EXPECT_EQ(after.primitives[0].uv1, s.primitives[0].uv1);
+    }
+}
+
+// The renderer's buffer and shaded targets, bit for bit, with the vertices as stored and
+// renumbered along the walk: the bunny (a scan) and the shuffled sphere with colours and uv.
+TEST(TriangleOrder, VerticesAlongTheWalkGiveTheSameImages) {
+    std::vector<scene::Scene> scenes;
+    scenes.push_back(scene::loadGltf(std::string(TESSERA_SHARED_DIR) + "/scenes/StanfordBunny/stanford-bunny.glb"));
+    scenes.push_back(sceneWithEveryAttribute());
+    for (const scene::Scene& s : scenes) {
+        scene::Scene renumbered = s;
+        orderVerticesAlongWalks(renumbered);
+        ASSERT_NE(renumbered.primitives[0].indices, s.primitives[0].indices) << s.sourcePath;
+        for (const CameraSetup& camera : camerasAround(s, 320, 180)) {
+            for (const Isa isa : test::runnableIsas()) {
+                RenderOptions options;
+                options.isa = isa;
+                VisibilityBuffer want, got;
+                FrameTargets wantTargets, gotTargets;
+                Renderer(s, options).render(camera, want, wantTargets);
+                Renderer(renumbered, options).render(camera, got, gotTargets);
+                const std::string what = s.sourcePath + " " + isaName(isa);
+                test::expectSameBuffers(got, want, what);
+                ASSERT_EQ(gotTargets.rgba.size(), wantTargets.rgba.size());
+                EXPECT_EQ(std::memcmp(gotTargets.rgba.data(), wantTargets.rgba.data(),
+                                      wantTargets.rgba.size() * sizeof(float)),
+                          0)
+                    << what;
             }
         }
     }
