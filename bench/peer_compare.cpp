@@ -259,7 +259,7 @@ SceneRow runScene(const PeerOptions& o, const std::string& arg, int threads, int
     const auto tLoad = Clock::now();
     // With the vertex order that Tessera's renderer of many frames walks (the same
     // images; its cost is in the load time).
-    const scene::Scene scene = tools::loadSceneArgument(arg, o.common.render.spatialOrder.value_or(true));
+    const scene::Scene scene = tools::loadSceneArgument(arg, takesSpatialOrder(o.common.render));
     const double loadMs = msSince(tLoad);
     const CameraSetup camera = tools::cameraFor(scene, o.common);
     row.triangles = scene.triangleCount();

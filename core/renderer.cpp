@@ -48,7 +48,7 @@ Renderer::Renderer(const scene::Scene& scene, const RenderOptions& options)
     // Sorting and bounding a mesh's triangles costs far more than one frame of it; a
     // position box a primitive, far less (inside_view.h), and it pays in the first frame.
     const bool manyFrames = !options_.oneFrame;
-    if (options_.spatialOrder.value_or(manyFrames)) orders_ = spatialOrders(scene_, options_.spatialOrder.has_value());
+    if (takesSpatialOrder(options_)) orders_ = spatialOrders(scene_, options_.spatialOrder.has_value());
     culls_ = options_.clusterCulling.value_or(manyFrames);
     if (culls_) clusters_ = buildClusterCulling(scene_, &orders_);
     if (options_.insideView) boxes_ = positionBoxes(scene_);

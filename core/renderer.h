@@ -56,6 +56,11 @@ struct RenderOptions {
                                      // Blinn-Phong by default, else a debug view or model
 };
 
+/// Whether a renderer with these options walks meshes along the Morton curve where it
+/// narrows clusters (spatialOrders): the one rule for the renderer and for the tools that
+/// load a scene with its vertices in that walk's order (orderVerticesAlongWalks).
+inline bool takesSpatialOrder(const RenderOptions& o) { return o.spatialOrder.value_or(!o.oneFrame); }
+
 /// Wall-clock milliseconds per stage of the last frame, and counters.
 struct FrameStats {
     double transformMs = 0, frontEndMs = 0, rasterShadeMs = 0, totalMs = 0;

@@ -95,7 +95,7 @@ int benchCommand(int argc, char** argv) {
     for (const std::string& arg : o.scenes) {
         // Vertices in the curve's order wherever A's renderer walks it (B, with --versus,
         // draws the same scene).
-        const scene::Scene scene = loadSceneArgument(arg, o.render.spatialOrder.value_or(true));
+        const scene::Scene scene = loadSceneArgument(arg, takesSpatialOrder(o.render));
         const CameraSetup camera = cameraFor(scene, o);
         Renderer renderer(scene, o.render);
         std::optional<Renderer> other;

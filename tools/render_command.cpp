@@ -19,8 +19,12 @@ int renderCommand(int argc, char** argv) {
     if (o.output.empty()) throw UsageError("render: -o OUT.{exr,png,ppm} is required");
     if (o.scenes.size() > 1) throw UsageError("render: one scene at a time");
     const std::string sceneArg = o.scenes.empty() ? "builtin:demo" : o.scenes[0];
-    // One frame: the curve, and so its vertex order, only where --spatial-order asks.
-    const scene::Scene scene = loadSceneArgument(sceneArg, o.render.spatialOrder.value_or(false));
+    // One frame: what pays back only over frames is built only where forced (renderer.h),
+    // the curve and so its vertex order among them.
+    RenderOptions options = o.render;
+    options.oneFrame = true;
+    const bool raster = o.backend == "raster";
+    const scene::Scene scene = loadSceneArgument(sceneArg, raster && takesSpatialOrder(options));
     for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
     const CameraSetup camera = cameraFor(scene, o);
 
@@ -31,12 +35,7 @@ int renderCommand(int argc, char** argv) {
     FrameTargets targets;
     FrameStats stats;
     std::optional<Renderer> renderer;  // the raster backend's
-    if (o.backend == "raster") {
-        // One frame: what pays back only over frames is built only where forced (renderer.h).
-        RenderOptions options = o.render;
-        options.oneFrame = true;
-        renderer.emplace(scene, options);
-    }
+    if (raster) renderer.emplace(scene, options);
     const auto t0 = std::chrono::steady_clock::now();
     if (renderer) {
         renderer->render(camera, vb, targets, &stats);
