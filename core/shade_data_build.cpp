@@ -198,24 +198,29 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
                     std::optional<bool> prefetch, const ShadeOptions& shading) {
     const size_t drawCount = scene.draws.size();
     data.draws.resize(drawCount);
-    data.materials.clear();
-    data.materials.reserve(scene.materials.size() + 1);
-    for (const scene::Material& m : scene.materials) data.materials.push_back(flatMaterial(m));
-    data.materials.push_back(flatMaterial(scene::Material{}));  // glTF's default material
-    // The textures, textured materials and decoded images depend on the scene alone: built
-    // once for the Renderer's (immutable) scene, not every frame.
-    if (data.texturesFor != &scene) {
+    // The materials as shaded, the textures, textured materials and decoded images depend
+    // on the scene alone: built once for the Renderer's (immutable) scene, not every frame.
+    // Specialised, a texture of one value everywhere is its factor (material.h
+    // withUniformTexturesFolded): the shared Cube's 512x512 metallic-roughness image is
+    // one texel repeated, which the kernel sampled in every pixel.
+    if (data.texturesFor != &scene || data.texturesSpecialised != specialise) {
+        data.shadedMaterials.clear();
+        for (const scene::Material& m : scene.materials)
+            data.shadedMaterials.push_back(specialise ? scene::withUniformTexturesFolded(scene, m) : m);
+        data.shadedMaterials.push_back(scene::Material{});  // glTF's default material
         data.textures.clear();
         data.texturedMaterials.clear();
-        data.texturedMaterials.reserve(data.materials.size());
+        data.texturedMaterials.reserve(data.shadedMaterials.size());
         data.decodedRgb.assign(scene.images.size(), {});
-        for (const scene::Material& m : scene.materials)
+        for (const scene::Material& m : data.shadedMaterials)
             data.texturedMaterials.push_back(
                 texturedMaterial(scene, m, data.textures, data.decodedRgb, data.decodedTexelLimit));
-        data.texturedMaterials.push_back(
-            texturedMaterial(scene, scene::Material{}, data.textures, data.decodedRgb, data.decodedTexelLimit));
         data.texturesFor = &scene;
+        data.texturesSpecialised = specialise;
     }
+    data.materials.clear();
+    data.materials.reserve(data.shadedMaterials.size());
+    for (const scene::Material& m : data.shadedMaterials) data.materials.push_back(flatMaterial(m));
     const uint32_t defaultMaterial = uint32_t(scene.materials.size());
 
     // Global vertex numbers: stage 1's flat layout (FrameGeometry::vertexBase).
@@ -224,13 +229,13 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
     for (size_t d = 0; d < drawCount; ++d) {
         const scene::Draw& draw = scene.draws[d];
         const scene::Primitive& prim = scene.primitives[draw.primitive];
-        const scene::Material& mat = scene.materialOf(draw);
         ShadeDraw& sd = data.draws[d];
+        sd.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial;
+        const scene::Material& mat = data.shadedMaterials[sd.material];
         sd.vertexBase = g.vertexBase[d];
         sd.indexBase = uint32_t(indices);
         sd.triangleBase = g.triangleBase[d];  // stage 1's facing table, read in place
         sd.triangleCount = uint32_t(prim.triangleCount());
-        sd.material = prim.material >= 0 ? uint32_t(prim.material) : defaultMaterial;
         sd.flags = (draw.mirrored ? kDrawMirrored : 0u) | (prim.normals.empty() ? 0u : kDrawHasNormals) |
                    (prim.colors.empty() ? 0u : kDrawHasColors) | (textured(mat) ? (vectorSampled(scene, mat) ? kDrawTextured : kDrawScalarPath) : 0u) |
                    (mat.doubleSided ? kDrawDoubleSided : 0u);

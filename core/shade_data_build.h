@@ -39,6 +39,9 @@ struct ShadeData {
     std::vector<uint8_t> unitNormals;  // per draw: all its normals of length 1 (kDrawUnitNormals)
     std::vector<uint32_t> indices;
     std::vector<ShadeDraw> draws;
+    // The scene's materials and glTF's default one as the kernels shade them: specialised,
+    // with their uniform textures folded (scene::withUniformTexturesFolded). By material.
+    std::vector<scene::Material> shadedMaterials;
     std::vector<ShadeMaterial> materials;
     std::vector<ShadeTexturedMaterial> texturedMaterials;  // one per entry of `materials`
     std::vector<ShadeTexture> textures;
@@ -47,7 +50,9 @@ struct ShadeData {
     // shade the images' bytes through the table (larger images take that path).
     size_t decodedTexelLimit = kDecodedTexelLimit;
     std::vector<scene::LargeArray<float>> decodedRgb;  // huge pages from 4 MiB
-    const scene::Scene* texturesFor = nullptr;  // whose textures, textured materials, decodedRgb
+    // Whose shaded materials, textures, textured materials and decodedRgb, specialised or not.
+    const scene::Scene* texturesFor = nullptr;
+    bool texturesSpecialised = false;
     std::vector<ShadeLight> lights;
     struct ScalarContext {
         const scene::Scene* scene;

@@ -4,7 +4,10 @@
 #include "scene/material.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
+#include <optional>
 
 namespace tessera::scene {
 
@@ -112,6 +115,67 @@ SurfaceReflectance evaluateMaterial(const Scene& scene, const Material& m,
     glm::vec3 emitted = m.emissiveFactor * m.emissiveStrength;
     if (m.emissiveTexture.present()) emitted *= glm::vec3(sampleRef(scene, m.emissiveTexture, a));
     return mapMetallicRoughness(glm::vec3(base), metallic, roughness, emitted);
+}
+
+uint32_t uniformChannels(const Image& image, uint32_t wanted) {
+    const size_t n = image.texelCount();
+    uint32_t uniform = 0xFu;
+    if (image.width <= 0 || image.height <= 0 || n == 0) return uniform;
+    const uint32_t unwanted = ~wanted & 0xFu;  // the scan ends once (differ | unwanted) is all four
+    if (!image.rgba8.empty()) {
+        // Word by word: a channel's byte differs from texel 0's where its bits of the XOR are set.
+        const uint8_t* t = image.rgba8.data();
+        uint32_t first;
+        std::memcpy(&first, t, 4);
+        uint32_t differ = 0;
+        for (size_t i = 1; i < n && (differ | unwanted) != 0xFu; ++i) {
+            uint32_t w;
+            std::memcpy(&w, t + 4 * i, 4);
+            const uint32_t x = w ^ first;
+            for (uint32_t c = 0; c < 4; ++c) differ |= ((x >> (8 * c)) & 0xFFu) != 0 ? 1u << c : 0u;
+        }
+        return uniform & ~differ;
+    }
+    uint32_t differ = 0;
+    for (size_t i = 1; i < n && (differ | unwanted) != 0xFu; ++i)
+        for (int c = 0; c < 4; ++c)
+            differ |= std::bit_cast<uint32_t>(image.texels[i][c]) != std::bit_cast<uint32_t>(image.texels[0][c])
+                          ? 1u << c
+                          : 0u;
+    return uniform & ~differ;
+}
+
+Material withUniformTexturesFolded(const Scene& scene, const Material& m) {
+    Material folded = m;
+    // The one value a reference samples (sampleRef's, with sampleTexture's texels), or
+    // nothing where its image varies in `channels`.
+    const auto uniformSample = [&](const TextureRef& ref, uint32_t channels) -> std::optional<glm::vec4> {
+        if (size_t(ref.image) >= scene.images.size()) return glm::vec4(1.0f);
+        const Image& image = scene.images[size_t(ref.image)];
+        if (image.width <= 0 || image.height <= 0) return glm::vec4(1.0f);
+        if ((uniformChannels(image, channels) & channels) != channels) return std::nullopt;
+        return image.texel(0);
+    };
+    constexpr uint32_t kRgb = 0x7u, kGb = 0x6u;
+    if (m.baseColorTexture.present())
+        if (const auto t = uniformSample(m.baseColorTexture, kRgb)) {
+            for (int c = 0; c < 3; ++c) folded.baseColorFactor[c] = m.baseColorFactor[c] * (*t)[c];
+            folded.baseColorTexture = TextureRef{};
+        }
+    if (m.metallicRoughnessTexture.present())
+        if (const auto t = uniformSample(m.metallicRoughnessTexture, kGb)) {
+            folded.metallicFactor = m.metallicFactor * t->b;
+            folded.roughnessFactor = m.roughnessFactor * t->g;
+            folded.metallicRoughnessTexture = TextureRef{};
+        }
+    if (m.emissiveTexture.present())
+        if (const auto t = uniformSample(m.emissiveTexture, kRgb)) {
+            const glm::vec3 emitted = (m.emissiveFactor * m.emissiveStrength) * glm::vec3(*t);
+            folded.emissiveFactor = emitted;
+            folded.emissiveStrength = 1.0f;
+            folded.emissiveTexture = TextureRef{};
+        }
+    return folded;
 }
 
 bool materialUsesUv(const Material& m, int set) {

@@ -53,6 +53,24 @@ struct SurfaceAttributes {
 SurfaceReflectance evaluateMaterial(const Scene& scene, const Material& material,
                                     const SurfaceAttributes& attributes);
 
+/// The channels of `image` that hold one value in every texel, as bits (R = 1, G = 2,
+/// B = 4, A = 8), compared as stored (bytes, or float bits for 16-bit files). The scan
+/// stops at the first texel where every channel of `wanted` has differed, so a varied
+/// image costs a few texels. All bits for an image without texels.
+uint32_t uniformChannels(const Image& image, uint32_t wanted = 0xFu);
+
+/// `m` with every texture whose sample is one value wherever it is taken folded into its
+/// factor, and the texture dropped: an image uniform in the channels evaluateMaterial reads
+/// of it (base colour and emissive R, G, B; metallic-roughness G and B), or one that reads
+/// no texel (an index out of range, an empty image: a sample of 1). The products are
+/// evaluateMaterial's, in its order (base factor * texel; metallic factor * B, roughness
+/// factor * G; emissive factor * strength * texel, the strength then 1), so the folded
+/// material maps to the bits a sample of exactly the texel gives; the bilinear sample's
+/// weights sum to it within an ulp or two. The base colour's alpha factor is kept (no
+/// renderer shades alpha: conventions.md). The shading kernels read the folded materials
+/// (shade_data_build.cpp): no texel loads, filtering or texture coordinates for them.
+Material withUniformTexturesFolded(const Scene& scene, const Material& m);
+
 /// Whether any texture of the material reads texture coordinate set `set`.
 bool materialUsesUv(const Material& material, int set);
 

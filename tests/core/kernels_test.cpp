@@ -497,6 +497,50 @@ TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
     EXPECT_EQ(undecodedScenes, scenes.size());  // every one of them has sRGB textures
 }
 
+// A texture of one value everywhere is shaded as its factor (scene::withUniformTexturesFolded
+// through buildShadeData): the shared Cube's metallic-roughness image, one texel repeated,
+// is not sampled, its base colour is; the planes with material a's three images made
+// uniform lose the textured path (kDrawTextured) altogether. Either way, on every ISA, the
+// colours are the scalar reference's, which samples every texture, within the contract's
+// tolerance, and the generic kernel's (specialise off: sampling in the kernel) within the
+// bilinear weights' rounding. Nothing folds with specialise off.
+TEST(Kernels, UniformTexturesShadeAsTheirFactors) {
+    const scene::Scene cube = sharedScene("Cube/Cube.gltf");
+    scene::Scene planes = texturedPlanes();
+    const scene::Material& a = planes.materials[0];
+    for (const int32_t image : {a.baseColorTexture.image, a.metallicRoughnessTexture.image, a.emissiveTexture.image}) {
+        scene::Image& im = planes.images[size_t(image)];
+        for (size_t i = 4; i < im.rgba8.size(); ++i) im.rgba8[i] = im.rgba8[i % 4];
+    }
+    for (const bool specialise : {true, false}) {
+        ShadeData data;
+        buildShadeData(cube, transformVertices(cube, resolveCamera(cube, {}, 64, 48)), data, specialise);
+        ASSERT_EQ(data.texturedMaterials.size(), 2u);
+        EXPECT_GE(data.texturedMaterials[0].baseTexture, 0);
+        EXPECT_EQ(data.texturedMaterials[0].metallicRoughnessTexture >= 0, !specialise);
+        EXPECT_TRUE(data.draws[0].flags & kDrawTextured);
+        ShadeData planesData;
+        buildShadeData(planes, transformVertices(planes, planesCamera(64, 48)), planesData, specialise);
+        EXPECT_EQ((planesData.draws[0].flags & kDrawTextured) != 0, !specialise);
+        EXPECT_TRUE(planesData.draws[1].flags & kDrawTextured);  // material b, varied
+    }
+    renderTexturedOnEveryIsa({cube, planes}, [&](const scene::Scene& s, Isa isa, Renderer&, const VisibilityBuffer& vb,
+                                                 const FrameTargets& kernel, const FrameTargets& reference) {
+        EXPECT_LT(worstRelativeError(kernel, reference), 2e-3) << s.sourcePath << " " << isaName(isa);
+        RenderOptions o;
+        o.isa = isa;
+        o.specialise = false;
+        const CameraSetup cam = s.sourcePath.empty() ? planesCamera(vb.width, vb.height)
+                                                     : resolveCamera(s, {}, vb.width, vb.height);
+        Renderer generic(s, o);
+        VisibilityBuffer gvb;
+        FrameTargets sampled;
+        generic.render(cam, gvb, sampled);
+        EXPECT_EQ(gvb.primId, vb.primId);
+        EXPECT_LT(worstRelativeError(kernel, sampled), 1e-5) << s.sourcePath << " " << isaName(isa);
+    });
+}
+
 // The textures that sample where the base colour texture does are found (the kernels then
 // reuse its texels and weights, and the test above compares their colours), and no other.
 TEST(Kernels, TexturesSharingTheBaseColoursFootprintAreFound) {
