@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "scene/bounds.h"
+#include "scene/material.h"
 
 namespace tessera::scene {
 namespace {
@@ -95,9 +96,19 @@ std::string describeScene(const Scene& scene) {
     }
 
     line("images: " + std::to_string(scene.images.size()));
-    for (size_t i = 0; i < scene.images.size(); ++i)
-        line("  image " + std::to_string(i) + ": " + std::to_string(scene.images[i].width) + " x " +
-             std::to_string(scene.images[i].height));
+    for (size_t i = 0; i < scene.images.size(); ++i) {
+        // The colour channels of one value, which shading folds into the factors
+        // (material.h; alpha, of one value in most images, is not shaded).
+        const Image& image = scene.images[i];
+        std::string uniform;
+        if (image.texelCount() > 0) {
+            const uint32_t bits = uniformChannels(image, 0x7u);
+            for (int c = 0; c < 3; ++c)
+                if (bits & (1u << c)) uniform += std::string(uniform.empty() ? "" : " ") + "RGBA"[c];
+        }
+        line("  image " + std::to_string(i) + ": " + std::to_string(image.width) + " x " +
+             std::to_string(image.height) + (uniform.empty() ? "" : ", one value in every texel of " + uniform));
+    }
 
     line("lights: " + std::to_string(scene.lights.size()));
     for (size_t i = 0; i < scene.lights.size(); ++i) {

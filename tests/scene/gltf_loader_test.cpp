@@ -1252,6 +1252,23 @@ TEST_F(GltfLoaderTest, SummaryListsTheScene) {
         EXPECT_NE(text.find(want), std::string::npos) << "missing \"" << want << "\" in\n" << text;
 }
 
+// An image's colour channels of one value (scene/material.h uniformChannels), which shading
+// folds into the material's factors, are named (alpha is not shaded); a varied image names none.
+TEST(SceneSummary, ImagesNameTheirChannelsOfOneValue) {
+    Scene s;
+    Image im;
+    im.width = 2;
+    im.height = 2;
+    for (uint8_t i = 0; i < 4; ++i)
+        for (const uint8_t b : {uint8_t(0), uint8_t(20), uint8_t(i), uint8_t(255)}) im.rgba8.push_back(b);
+    s.images.push_back(im);
+    for (size_t k = 0; k < im.rgba8.size(); ++k) im.rgba8[k] = uint8_t(k);
+    s.images.push_back(im);
+    const std::string text = describeScene(s);
+    EXPECT_NE(text.find("image 0: 2 x 2, one value in every texel of R G\n"), std::string::npos) << text;
+    EXPECT_NE(text.find("image 1: 2 x 2\n"), std::string::npos) << text;
+}
+
 // --- Malformed files --------------------------------------------------------------------
 
 TEST_F(GltfLoaderTest, MissingAndEmptyFiles) {
