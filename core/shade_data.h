@@ -75,7 +75,16 @@ struct ShadeTexture {
     uint32_t set;           // 0 = TEXCOORD_0, 1 = TEXCOORD_1
     uint32_t srgb;          // decode R, G, B from sRGB (scene::byteValueTable)
     float uvTransform[6];
+    // Emissive images mostly black (shade_data_build.cpp zeroBlocksOf): per block of
+    // 2^kZeroBlockShift x 2^kZeroBlockShift texels, row-major, zeroBlocksX blocks a row,
+    // nonzero where the block's texels and the ring of texels around it (wrapping at the
+    // image's edges) are all zero in R, G and B; a bilinear sample whose texel A lies in
+    // such a block reads zeros alone. Null where not built (never a wrong answer, only no
+    // shortcut).
+    const int32_t* zeroBlocks;
+    int32_t zeroBlocksX;
 };
+constexpr int kZeroBlockShift = 3;
 
 /// A textured material's raw factors (the mapping runs per pixel, after sampling) and its
 /// textures, by index into ShadeFrame::textures; -1 where absent (a sample of 1).

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 
 #include "core/scheduler.h"
 
@@ -71,6 +72,43 @@ const float* decodedRgb(const scene::Image& image, size_t index, std::vector<sce
     return rgb.data();
 }
 
+// ShadeTexture::zeroBlocks of an 8-bit image: 1 for a block of 8x8 texels whose texels
+// and the ring of texels around it (wrapping at the edges, which covers every wrap mode's
+// neighbours) are all zero in R, G and B, else 0. Empty, so no shortcut, where under a
+// quarter of the blocks are zero: then the kernels' test would cost more groups than it
+// saves. Two passes: each block's own texels, then the ring of the blocks still zero.
+std::vector<int32_t> zeroBlocksOf(const scene::Image& image) {
+    const int w = image.width, h = image.height, size = 1 << kZeroBlockShift;
+    const int blocksX = (w + size - 1) >> kZeroBlockShift, blocksY = (h + size - 1) >> kZeroBlockShift;
+    if (w <= 0 || h <= 0 || image.rgba8.size() < 4 * image.texelCount()) return {};
+    const uint8_t* texels = image.rgba8.data();
+    const auto black = [&](int x, int y) {
+        x = x < 0 ? x + w : x >= w ? x - w : x;
+        y = y < 0 ? y + h : y >= h ? y - h : y;
+        const uint8_t* t = texels + 4 * (size_t(y) * size_t(w) + size_t(x));
+        return (t[0] | t[1] | t[2]) == 0;
+    };
+    std::vector<int32_t> blocks(size_t(blocksX) * size_t(blocksY), 1);
+    for (int y = 0; y < h; ++y) {
+        const uint8_t* row = texels + 4 * size_t(y) * size_t(w);
+        int32_t* blockRow = blocks.data() + size_t(y >> kZeroBlockShift) * size_t(blocksX);
+        for (int x = 0; x < w; ++x)
+            if (row[4 * x] | row[4 * x + 1] | row[4 * x + 2]) blockRow[x >> kZeroBlockShift] = 0;
+    }
+    size_t zero = 0;
+    for (int by = 0; by < blocksY; ++by)
+        for (int bx = 0; bx < blocksX; ++bx) {
+            int32_t& b = blocks[size_t(by) * size_t(blocksX) + size_t(bx)];
+            if (!b) continue;
+            const int x0 = bx * size, y0 = by * size, x1 = std::min(x0 + size, w), y1 = std::min(y0 + size, h);
+            for (int x = x0 - 1; x <= x1 && b; ++x) b = black(x, y0 - 1) && black(x, y1);
+            for (int y = y0; y < y1 && b; ++y) b = black(x0 - 1, y) && black(x1, y);
+            zero += size_t(b);
+        }
+    if (zero * 4 < blocks.size()) blocks.clear();
+    return blocks;
+}
+
 // The smallest image whose texels the kernels prefetch (ShadeTexturedMaterial::
 // prefetchTexels): a core's L2 cache, about. Smaller images stay in cache, where the
 // prefetches are work for nothing: the shared BoxTextured (256x256) ran 1.13x its frame
@@ -81,7 +119,8 @@ constexpr size_t kPrefetchedTexelBytes = size_t(1) << 20;
 // A textured material's factors and textures for the kernel, its textures appended.
 ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::Material& m,
                                        std::vector<ShadeTexture>& textures,
-                                       std::vector<scene::LargeArray<float>>& decoded, size_t decodedTexelLimit) {
+                                       std::vector<scene::LargeArray<float>>& decoded, size_t decodedTexelLimit,
+                                       std::vector<std::optional<std::vector<int32_t>>>& zeroBlocks) {
     ShadeTexturedMaterial t{};
     for (int k = 0; k < 3; ++k) {
         t.baseFactor[k] = m.baseColorFactor[k];
@@ -89,7 +128,7 @@ ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::M
     }
     t.metallic = m.metallicFactor;
     t.roughness = m.roughnessFactor;
-    const auto add = [&](const scene::TextureRef& ref) {
+    const auto add = [&](const scene::TextureRef& ref, bool emissive) {
         const scene::Image* image = sampledImage(scene, ref);
         if (!image || image->rgba8.empty()) return int32_t(-1);
         ShadeTexture x{};
@@ -103,14 +142,20 @@ ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::M
         x.rgb = image->srgb && image->texelCount() <= decodedTexelLimit ? decodedRgb(*image, size_t(ref.image), decoded)
                                                                          : nullptr;
         if (image->texelCount() * (x.rgb ? 12 : 4) >= kPrefetchedTexelBytes) t.prefetchTexels = 1u;
+        if (emissive) {  // once an image
+            std::optional<std::vector<int32_t>>& blocks = zeroBlocks[size_t(ref.image)];
+            if (!blocks) blocks = zeroBlocksOf(*image);
+            x.zeroBlocks = blocks->empty() ? nullptr : blocks->data();
+            x.zeroBlocksX = (image->width + (1 << kZeroBlockShift) - 1) >> kZeroBlockShift;
+        }
         for (int r = 0; r < 2; ++r)
             for (int c = 0; c < 3; ++c) x.uvTransform[3 * r + c] = ref.uvTransform[c][r];
         textures.push_back(x);
         return int32_t(textures.size() - 1);
     };
-    t.baseTexture = add(m.baseColorTexture);
-    t.metallicRoughnessTexture = add(m.metallicRoughnessTexture);
-    t.emissiveTexture = add(m.emissiveTexture);
+    t.baseTexture = add(m.baseColorTexture, false);
+    t.metallicRoughnessTexture = add(m.metallicRoughnessTexture, false);
+    t.emissiveTexture = add(m.emissiveTexture, true);
     // Shared footprints: shade_isa.cpp's footprintOf depend on these fields alone.
     const auto sameFootprint = [&](int32_t other) {
         if (t.baseTexture < 0 || other < 0) return false;
@@ -212,9 +257,10 @@ void buildShadeData(const scene::Scene& scene, const FrameGeometry& g, ShadeData
         data.texturedMaterials.clear();
         data.texturedMaterials.reserve(data.shadedMaterials.size());
         data.decodedRgb.assign(scene.images.size(), {});
+        data.zeroBlocks.assign(scene.images.size(), std::nullopt);
         for (const scene::Material& m : data.shadedMaterials)
             data.texturedMaterials.push_back(
-                texturedMaterial(scene, m, data.textures, data.decodedRgb, data.decodedTexelLimit));
+                texturedMaterial(scene, m, data.textures, data.decodedRgb, data.decodedTexelLimit, data.zeroBlocks));
         data.texturesFor = &scene;
         data.texturesSpecialised = specialise;
     }

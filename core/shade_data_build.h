@@ -50,6 +50,8 @@ struct ShadeData {
     // shade the images' bytes through the table (larger images take that path).
     size_t decodedTexelLimit = kDecodedTexelLimit;
     std::vector<scene::LargeArray<float>> decodedRgb;  // huge pages from 4 MiB
+    // Emissive images' ShadeTexture::zeroBlocks, by image, once each (empty: no shortcut).
+    std::vector<std::optional<std::vector<int32_t>>> zeroBlocks;
     // Whose shaded materials, textures, textured materials and decodedRgb, specialised or not.
     const scene::Scene* texturesFor = nullptr;
     bool texturesSpecialised = false;

@@ -448,13 +448,14 @@ struct Footprint {
     // beside xb = 0), so that lane loads its texels alone.
     vintx lo;
     vmaskx aSecond, bSecond, apart;
+    vintx ya;  // texel row A (rowA / width): with xa, the block of ShadeTexture::zeroBlocks
 };
 // A footprint of zeros for a material without a base colour texture, in registers:
 // Footprint{} was a 384-byte memset (rep stos) in every textured group, 3% of the Cube's
 // shading samples.
 TESSERA_FORCEINLINE Footprint noFootprint() {
     const vmaskx none = vintx(0) != vintx(0);
-    return {vintx(0), vintx(0), vintx(0), vintx(0), vfloatx(0.0f), vfloatx(0.0f), vintx(0), none, none, none};
+    return {vintx(0), vintx(0), vintx(0), vintx(0), vfloatx(0.0f), vfloatx(0.0f), vintx(0), none, none, none, vintx(0)};
 }
 
 TESSERA_FORCEINLINE Footprint footprintOf(const ShadeTexture& x, const TriangleLanes& t, vfloatx b0, vfloatx b1,
@@ -478,7 +479,17 @@ TESSERA_FORCEINLINE Footprint footprintOf(const ShadeTexture& x, const TriangleL
     const vintx ya = wrapTexels(iy, x.height, x.wrapT), yb = nextWrappedTexel(ya, iy, x.height, x.wrapT);
     const vintx rowA = ya * vintx(x.width), rowB = yb * vintx(x.width);
     const vintx lo = min(min(xa, xb), vintx(x.width - 2));
-    return {xa, xb, rowA, rowB, fx, fy, lo, xa != lo, xb != lo, (xa - lo > vintx(1)) | (xb - lo > vintx(1))};
+    return {xa, xb, rowA, rowB, fx, fy, lo, xa != lo, xb != lo, (xa - lo > vintx(1)) | (xb - lo > vintx(1)), ya};
+}
+
+// Whether every lane of `lanes` samples texels that are all zero in R, G and B (texture x's
+// zeroBlocks, shade_data.h: a lane's four texels lie in texel A's block and the ring
+// around it), so that its sample is (0, 0, 0) exactly, as bilinear weights on zeros give:
+// the black of an emissive map, most of DamagedHelmet's and WaterBottle's. One gather.
+TESSERA_FORCEINLINE bool samplesZero(const ShadeTexture& x, const Footprint& p, vmaskx lanes) {
+    if (!x.zeroBlocks) return false;
+    const vintx block = (p.ya >> kZeroBlockShift) * vintx(x.zeroBlocksX) + (p.xa >> kZeroBlockShift);
+    return all(~lanes | (gather(x.zeroBlocks, select(lanes, block, vintx(0))) != vintx(0)));
 }
 
 template <bool kRed>
@@ -595,7 +606,10 @@ TESSERA_FORCEINLINE void applyTexturedMaterial(const ShadeFrame& f, const ShadeT
     roughness = clamp01(roughness);
     vec3x emitted = broadcast3(tm.emitted);
     if (tm.emissiveTexture >= 0) {
-        const vec3x e = sampleAt<true>(f, f.textures[tm.emissiveTexture], footprint(tm.emissiveTexture, kSharedEmissive), lanes);
+        const ShadeTexture& x = f.textures[tm.emissiveTexture];
+        const Footprint p = footprint(tm.emissiveTexture, kSharedEmissive);
+        const vec3x e = samplesZero(x, p, lanes) ? vec3x{vfloatx(0.0f), vfloatx(0.0f), vfloatx(0.0f)}
+                                                 : sampleAt<true>(f, x, p, lanes);
         emitted = {emitted.x * e.x, emitted.y * e.y, emitted.z * e.z};
     }
     const vfloatx dielectric = vfloatx(1.0f) - metallic;
@@ -681,7 +695,10 @@ TESSERA_FORCEINLINE void prefetchTexelsAt(const ShadeFrame& f, const ShadeTextur
     const auto other = [&](int32_t texture, uint32_t shared) TESSERA_LAMBDA_INLINE {
         if (texture < 0) return;
         const ShadeTexture& x = f.textures[texture];
-        image(x, tm.sharedFootprints & shared ? base : footprintOf(x, t, b0, b1, b2));
+        const Footprint p = tm.sharedFootprints & shared ? base : footprintOf(x, t, b0, b1, b2);
+        // Texels the sample will not read (samplesZero; every lane, as the prefetch
+        // fetches for every lane).
+        if (!samplesZero(x, p, vmaskx(true))) image(x, p);
     };
     other(tm.metallicRoughnessTexture, kSharedMetallicRoughness);
     other(tm.emissiveTexture, kSharedEmissive);

@@ -541,6 +541,69 @@ TEST(Kernels, UniformTexturesShadeAsTheirFactors) {
     });
 }
 
+// An emissive image mostly black: its ShadeTexture::zeroBlocks mark exactly the blocks of
+// 8x8 texels whose texels and the ring around them (wrapped at the image's edges) are
+// black, checked texel by texel; the kernels skip the emissive sample of a group whose
+// lanes all sample such blocks, and give the bits of the same frame shaded without the
+// map (zeroBlocks null) on every ISA, and the scalar reference's colours within the
+// contract's tolerance. The planes' material a with a 40x28 emissive image, black but for
+// texels at a block's corner, at the image's edges (seen through the wrap by the blocks
+// on the other side) and in a block's middle; sampled under repeat and mirrored repeat,
+// at uvs far outside [0, 1]. An image with under a quarter of its blocks black gets no map.
+TEST(Kernels, BlackEmissiveTexelsAreSkippedExactly) {
+    scene::Scene planes = texturedPlanes();
+    const int w = 40, h = 28;
+    scene::Image& im = planes.images[size_t(planes.materials[0].emissiveTexture.image)];
+    im.width = w;
+    im.height = h;
+    im.rgba8.assign(4 * size_t(w * h), 0);
+    for (size_t i = 3; i < im.rgba8.size(); i += 4) im.rgba8[i] = 255;  // alpha is not read
+    const auto light = [&](int x, int y, uint8_t r, uint8_t g, uint8_t b) {
+        uint8_t* t = &im.rgba8[4 * size_t(y * w + x)];
+        t[0] = r, t[1] = g, t[2] = b;
+    };
+    light(8, 8, 200, 0, 0);
+    light(w - 1, 13, 0, 90, 0);
+    light(21, 0, 0, 0, 7);
+    light(28, 19, 255, 255, 255);
+    ShadeData data;
+    buildShadeData(planes, transformVertices(planes, planesCamera(64, 48)), data);
+    const ShadeTexture& x = data.textures[size_t(data.texturedMaterials[0].emissiveTexture)];
+    ASSERT_NE(x.zeroBlocks, nullptr);
+    ASSERT_EQ(x.zeroBlocksX, 5);
+    const auto black = [&](int tx, int ty) {
+        tx = (tx + w) % w;
+        ty = (ty + h) % h;
+        const uint8_t* t = &im.rgba8[4 * size_t(ty * w + tx)];
+        return t[0] == 0 && t[1] == 0 && t[2] == 0;
+    };
+    size_t zero = 0;
+    for (int by = 0; by < 4; ++by)
+        for (int bx = 0; bx < 5; ++bx) {
+            bool want = true;
+            for (int ty = by * 8 - 1; ty <= std::min(by * 8 + 8, h); ++ty)
+                for (int tx = bx * 8 - 1; tx <= std::min(bx * 8 + 8, w); ++tx) want = want && black(tx, ty);
+            EXPECT_EQ(x.zeroBlocks[by * 5 + bx] != 0, want) << "block " << bx << ", " << by;
+            zero += want;
+        }
+    EXPECT_GT(zero, 5u);
+    EXPECT_LT(zero, 18u);
+    const ShadeTexture& b = data.textures[size_t(data.texturedMaterials[1].emissiveTexture)];
+    EXPECT_EQ(b.zeroBlocks, nullptr);  // material b's 1x6 random texels
+
+    renderTexturedOnEveryIsa({planes}, [&](const scene::Scene& s, Isa isa, Renderer& r, const VisibilityBuffer& vb,
+                                           const FrameTargets& kernel, const FrameTargets& reference) {
+        EXPECT_LT(worstRelativeError(kernel, reference), 2e-3) << isaName(isa);
+        ShadeData without;
+        buildShadeData(s, r.geometry(), without);
+        for (ShadeTexture& t : without.textures) t.zeroBlocks = nullptr;
+        FrameTargets sampled;
+        sampled.resize(vb.width, vb.height, false, false);
+        shadeRectKernel(selectKernels(isa), without.frame, vb, {0, 0, vb.width, vb.height}, sampled);
+        EXPECT_TRUE(sameBits(sampled.rgba, kernel.rgba)) << isaName(isa);
+    });
+}
+
 // The textures that sample where the base colour texture does are found (the kernels then
 // reuse its texels and weights, and the test above compares their colours), and no other.
 TEST(Kernels, TexturesSharingTheBaseColoursFootprintAreFound) {
