@@ -119,8 +119,7 @@ SurfaceReflectance evaluateMaterial(const Scene& scene, const Material& m,
 
 uint32_t uniformChannels(const Image& image, uint32_t wanted) {
     const size_t n = image.texelCount();
-    uint32_t uniform = 0xFu;
-    if (image.width <= 0 || image.height <= 0 || n == 0) return uniform;
+    if (image.width <= 0 || image.height <= 0 || n == 0) return 0xFu;
     const uint32_t unwanted = ~wanted & 0xFu;  // the scan ends once (differ | unwanted) is all four
     if (!image.rgba8.empty()) {
         // Word by word: a channel's byte differs from texel 0's where its bits of the XOR are set.
@@ -134,7 +133,7 @@ uint32_t uniformChannels(const Image& image, uint32_t wanted) {
             const uint32_t x = w ^ first;
             for (uint32_t c = 0; c < 4; ++c) differ |= ((x >> (8 * c)) & 0xFFu) != 0 ? 1u << c : 0u;
         }
-        return uniform & ~differ;
+        return 0xFu & ~differ;
     }
     uint32_t differ = 0;
     for (size_t i = 1; i < n && (differ | unwanted) != 0xFu; ++i)
@@ -142,7 +141,7 @@ uint32_t uniformChannels(const Image& image, uint32_t wanted) {
             differ |= std::bit_cast<uint32_t>(image.texels[i][c]) != std::bit_cast<uint32_t>(image.texels[0][c])
                           ? 1u << c
                           : 0u;
-    return uniform & ~differ;
+    return 0xFu & ~differ;
 }
 
 Material withUniformTexturesFolded(const Scene& scene, const Material& m) {

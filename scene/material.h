@@ -66,8 +66,8 @@ uint32_t uniformChannels(const Image& image, uint32_t wanted = 0xFu);
 /// evaluateMaterial's, in its order (base factor * texel; metallic factor * B, roughness
 /// factor * G; emissive factor * strength * texel, the strength then 1), so the folded
 /// material maps to the bits a sample of exactly the texel gives; the bilinear sample's
-/// weights sum to it within an ulp or two. The base colour's alpha factor is kept (no
-/// renderer shades alpha: conventions.md). The shading kernels read the folded materials
+/// weights sum to it within an ulp or two. The base colour's alpha factor is kept (the
+/// contract draws alphaMode MASK and BLEND opaque: conventions.md). The shading kernels read the folded materials
 /// (shade_data_build.cpp): no texel loads, filtering or texture coordinates for them.
 Material withUniformTexturesFolded(const Scene& scene, const Material& m);
 
