@@ -85,6 +85,10 @@ struct ShadeTexture {
     int32_t zeroBlocksX;
 };
 constexpr int kZeroBlockShift = 3;
+/// How many blocks of zeroBlocks span `texels` texels (ShadeTexture::zeroBlocksX: the width).
+constexpr int32_t zeroBlocksAcross(int32_t texels) {
+    return (texels + (1 << kZeroBlockShift) - 1) >> kZeroBlockShift;
+}
 
 /// A textured material's raw factors (the mapping runs per pixel, after sampling) and its
 /// textures, by index into ShadeFrame::textures; -1 where absent (a sample of 1).

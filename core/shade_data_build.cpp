@@ -36,20 +36,12 @@ static_assert(uint32_t(scene::WrapMode::Repeat) == kWrapRepeat &&
               uint32_t(scene::WrapMode::ClampToEdge) == kWrapClampToEdge &&
               uint32_t(scene::WrapMode::MirroredRepeat) == kWrapMirroredRepeat);
 
-// The image a texture reference samples, or null where sampleTexture reads no texel (no
-// texture, an image index out of range, an empty image): a sample of 1.
-const scene::Image* sampledImage(const scene::Scene& scene, const scene::TextureRef& ref) {
-    if (!ref.present() || size_t(ref.image) >= scene.images.size()) return nullptr;
-    const scene::Image& image = scene.images[size_t(ref.image)];
-    return image.width > 0 && image.height > 0 ? &image : nullptr;
-}
-
 // Whether the kernel's vector sampling reads every texture of m: 8-bit images (16-bit
 // ones keep float texels) whose texel numbers, and the wraps' periods, fit its int32
 // lanes. Else the scalar path.
 bool vectorSampled(const scene::Scene& scene, const scene::Material& m) {
     for (const scene::TextureRef* ref : {&m.baseColorTexture, &m.metallicRoughnessTexture, &m.emissiveTexture}) {
-        const scene::Image* image = sampledImage(scene, *ref);
+        const scene::Image* image = scene::sampledImage(scene, *ref);
         if (image && (image->rgba8.size() != 4 * image->texelCount() || image->texelCount() >= (size_t(1) << 31) ||
                       image->width >= (1 << 29) || image->height >= (1 << 29)))
             return false;
@@ -79,7 +71,7 @@ const float* decodedRgb(const scene::Image& image, size_t index, std::vector<sce
 // saves. Two passes: each block's own texels, then the ring of the blocks still zero.
 std::vector<int32_t> zeroBlocksOf(const scene::Image& image) {
     const int w = image.width, h = image.height, size = 1 << kZeroBlockShift;
-    const int blocksX = (w + size - 1) >> kZeroBlockShift, blocksY = (h + size - 1) >> kZeroBlockShift;
+    const int blocksX = zeroBlocksAcross(w), blocksY = zeroBlocksAcross(h);
     if (w <= 0 || h <= 0 || image.rgba8.size() < 4 * image.texelCount()) return {};
     const uint8_t* texels = image.rgba8.data();
     const auto black = [&](int x, int y) {
@@ -129,7 +121,7 @@ ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::M
     t.metallic = m.metallicFactor;
     t.roughness = m.roughnessFactor;
     const auto add = [&](const scene::TextureRef& ref, bool emissive) {
-        const scene::Image* image = sampledImage(scene, ref);
+        const scene::Image* image = scene::sampledImage(scene, ref);
         if (!image || image->rgba8.empty()) return int32_t(-1);
         ShadeTexture x{};
         x.rgba8 = image->rgba8.data();
@@ -146,7 +138,7 @@ ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::M
             std::optional<std::vector<int32_t>>& blocks = zeroBlocks[size_t(ref.image)];
             if (!blocks) blocks = zeroBlocksOf(*image);
             x.zeroBlocks = blocks->empty() ? nullptr : blocks->data();
-            x.zeroBlocksX = (image->width + (1 << kZeroBlockShift) - 1) >> kZeroBlockShift;
+            x.zeroBlocksX = zeroBlocksAcross(image->width);
         }
         for (int r = 0; r < 2; ++r)
             for (int c = 0; c < 3; ++c) x.uvTransform[3 * r + c] = ref.uvTransform[c][r];

@@ -96,9 +96,15 @@ glm::vec4 sampleTexture(const Image& image, const TextureRef& ref, glm::vec2 uv)
     return glm::mix(top, bottom, fy);
 }
 
+const Image* sampledImage(const Scene& scene, const TextureRef& ref) {
+    if (!ref.present() || size_t(ref.image) >= scene.images.size()) return nullptr;
+    const Image& image = scene.images[size_t(ref.image)];
+    return image.width > 0 && image.height > 0 ? &image : nullptr;
+}
+
 static glm::vec4 sampleRef(const Scene& scene, const TextureRef& ref, const SurfaceAttributes& a) {
-    if (!ref.present() || size_t(ref.image) >= scene.images.size()) return glm::vec4(1.0f);
-    return sampleTexture(scene.images[size_t(ref.image)], ref, a.uv[ref.texCoord ? 1 : 0]);
+    const Image* image = sampledImage(scene, ref);
+    return image ? sampleTexture(*image, ref, a.uv[ref.texCoord ? 1 : 0]) : glm::vec4(1.0f);
 }
 
 SurfaceReflectance evaluateMaterial(const Scene& scene, const Material& m,
@@ -149,11 +155,10 @@ Material withUniformTexturesFolded(const Scene& scene, const Material& m) {
     // The one value a reference samples (sampleRef's, with sampleTexture's texels), or
     // nothing where its image varies in `channels`.
     const auto uniformSample = [&](const TextureRef& ref, uint32_t channels) -> std::optional<glm::vec4> {
-        if (size_t(ref.image) >= scene.images.size()) return glm::vec4(1.0f);
-        const Image& image = scene.images[size_t(ref.image)];
-        if (image.width <= 0 || image.height <= 0) return glm::vec4(1.0f);
-        if ((uniformChannels(image, channels) & channels) != channels) return std::nullopt;
-        return image.texel(0);
+        const Image* image = sampledImage(scene, ref);
+        if (!image) return glm::vec4(1.0f);
+        if ((uniformChannels(*image, channels) & channels) != channels) return std::nullopt;
+        return image->texel(0);
     };
     constexpr uint32_t kRgb = 0x7u, kGb = 0x6u;
     if (m.baseColorTexture.present())

@@ -35,6 +35,10 @@ inline double srgbToLinear(double c) {
     return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
 }
 
+/// The image a texture reference samples, or null where sampleTexture reads no texel (no
+/// texture, an image index out of range, an empty image): a sample of 1.
+const Image* sampledImage(const Scene& scene, const TextureRef& ref);
+
 /// Bilinear sample of level 0 at `uv` (after the reference's uvTransform), wrap per axis.
 glm::vec4 sampleTexture(const Image& image, const TextureRef& ref, glm::vec2 uv);
 
