@@ -101,7 +101,7 @@ struct ShadeTexturedMaterial {
     // transform and wraps, as in most glTF materials): their texels and weights are the
     // base's, worked out once. kSharedMetallicRoughness, kSharedEmissive.
     uint32_t sharedFootprints;
-    // Some texture's image outgrows a core's L2 cache (kPrefetchedTexelBytes): the kernels
+    // Some texture's image outgrows the caches (kPrefetchedTexelBytes, 4 MiB): the kernels
     // prefetch the texels two rows below each group (shade_isa.cpp prefetchTexelsAt).
     uint32_t prefetchTexels;
 };

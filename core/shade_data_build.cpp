@@ -102,11 +102,15 @@ std::vector<int32_t> zeroBlocksOf(const scene::Image& image) {
 }
 
 // The smallest image whose texels the kernels prefetch (ShadeTexturedMaterial::
-// prefetchTexels): a core's L2 cache, about. Smaller images stay in cache, where the
-// prefetches are work for nothing: the shared BoxTextured (256x256) ran 1.13x its frame
-// time with them, TextureCoordinateTest 1.11x; from the Cube's 3 MiB of decoded texels up
-// they pay (performance_log.md, the ninth stop).
-constexpr size_t kPrefetchedTexelBytes = size_t(1) << 20;
+// prefetchTexels): 4 MiB, a few cores' L2 caches. Smaller images stay in the caches, where
+// the prefetches are work for nothing: at a line of 1 MiB the shared BoxTextured (256x256)
+// ran 1.13x its frame time with them and TextureCoordinateTest 1.11x (the ninth stop), and
+// the Cube's and Duck's 512x512 images (3 MiB decoded), prefetched then, ran 0.954x and
+// 0.964-0.985x without (2 threads; 0.930x and 0.944x at 1 thread; the prefetch was a fifth of
+// the Cube's textured groups' samples). Suzanne's 12 MiB is within the noise either way
+// (0.986 / 1.036 at 16 MiB); the 48 MiB of a decoded 2048x2048 image gain from it:
+// WaterBottle 0.767x, Avocado 0.886x, DamagedHelmet 0.916x (performance_log.md).
+constexpr size_t kPrefetchedTexelBytes = size_t(1) << 22;
 
 // A textured material's factors and textures for the kernel, its textures appended.
 ShadeTexturedMaterial texturedMaterial(const scene::Scene& scene, const scene::Material& m,

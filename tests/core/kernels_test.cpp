@@ -616,12 +616,13 @@ TEST(Kernels, TexturesSharingTheBaseColoursFootprintAreFound) {
 }
 
 // The kernels prefetch texels (shade_isa.cpp prefetchTexelsAt) for the materials with an
-// image of 1 MiB or more, about a core's L2 cache, as the kernels hold it
+// image of 4 MiB or more, past a few cores' L2 caches, as the kernels hold it
 // (shade_data_build.cpp): 12 bytes a texel for a decoded sRGB image, 4 for an undecoded or
 // a linear one. On the planes, whose images are a few texels, with one image grown to
-// either side of the line; and on BoxTextured, 256x256 (768 KiB decoded), which stays in
-// cache. The prefetches change no value: the textured test above shades WaterBottle's
-// 2048x2048 images with them.
+// either side of the line; on BoxTextured, 256x256 (768 KiB decoded), and the Cube, 512x512
+// (3 MiB decoded), which stay in cache; and on Suzanne, 1024x1024 (12 MiB decoded). The
+// prefetches change no value: the textured test above shades WaterBottle's 2048x2048 images
+// with them.
 TEST(Kernels, TexelsArePrefetchedForImagesPastTheCacheAlone) {
     const auto prefetching = [](const scene::Scene& s, size_t decodedTexelLimit = kDecodedTexelLimit) {
         ShadeData data;
@@ -647,7 +648,7 @@ TEST(Kernels, TexelsArePrefetchedForImagesPastTheCacheAlone) {
         for (size_t i = 0; i < im.rgba8.size(); ++i) im.rgba8[i] = uint8_t((i * 2654435761u) >> 24);
         return s;
     };
-    const int decodedLine = ((1 << 20) + 11) / 12, byteLine = (1 << 20) / 4;  // the fewest texels of 1 MiB
+    const int decodedLine = ((1 << 22) + 11) / 12, byteLine = (1 << 22) / 4;  // the fewest texels of 4 MiB
     EXPECT_EQ(prefetching(grown(true, decodedLine - 1)), none);
     EXPECT_EQ(prefetching(grown(true, decodedLine)), first);
     EXPECT_EQ(prefetching(grown(true, byteLine - 1), 0), none);
@@ -655,6 +656,8 @@ TEST(Kernels, TexelsArePrefetchedForImagesPastTheCacheAlone) {
     EXPECT_EQ(prefetching(grown(false, byteLine - 1)), none);
     EXPECT_EQ(prefetching(grown(false, byteLine)), first);
     EXPECT_EQ(prefetching(sharedScene("BoxTextured/BoxTextured.glb")), std::vector<uint32_t>{0u});
+    EXPECT_EQ(prefetching(sharedScene("Cube/Cube.gltf")), std::vector<uint32_t>{0u});
+    EXPECT_EQ(prefetching(sharedScene("Suzanne/Suzanne.gltf")), std::vector<uint32_t>{1u});
 }
 
 // The kernels decode a linear texture's byte b as float(b) / 255 (shade_isa.cpp's
