@@ -407,15 +407,23 @@ TESSERA_FORCEINLINE void gatherTriangles(const ShadeFrame& f, vintx inst, vintx 
 }
 
 // Texel numbers i (exact, |i| <= 1e8 + 1) wrapped into [0, size) as material.cpp's
-// wrapIndex does, exactly: the quotient by the period estimated in float (off by a few at
-// most where |i| / period outgrows float's 24 bits), then the remainder moved into range.
+// wrapIndex does, exactly: for a period of a power of two (most images' sizes) the
+// remainder is i's low bits, in two's complement for negative i too; else the quotient by
+// the period estimated in float (off by a few at most where |i| / period outgrows float's
+// 24 bits), then the remainder moved into range.
 TESSERA_FORCEINLINE vintx wrapTexels(vintx i, int32_t size, uint32_t mode) {
     if (mode == kWrapClampToEdge) return min(max(i, vintx(0)), vintx(size - 1));
     const int32_t period = mode == kWrapMirroredRepeat ? 2 * size : size;
-    const vintx quotient = toInt(floor(toFloat(i) * vfloatx(1.0f / float(period))));
-    vintx m = i - quotient * vintx(period);
-    for (vmaskx low = m < vintx(0); any(low); low = m < vintx(0)) m = select(low, m + vintx(period), m);
-    for (vmaskx high = m >= vintx(period); any(high); high = m >= vintx(period)) m = select(high, m - vintx(period), m);
+    vintx m;
+    if ((period & (period - 1)) == 0) {
+        m = i & vintx(period - 1);
+    } else {
+        const vintx quotient = toInt(floor(toFloat(i) * vfloatx(1.0f / float(period))));
+        m = i - quotient * vintx(period);
+        for (vmaskx low = m < vintx(0); any(low); low = m < vintx(0)) m = select(low, m + vintx(period), m);
+        for (vmaskx high = m >= vintx(period); any(high); high = m >= vintx(period))
+            m = select(high, m - vintx(period), m);
+    }
     return mode == kWrapMirroredRepeat ? select(m < vintx(size), m, vintx(period - 1) - m) : m;
 }
 

@@ -62,9 +62,10 @@ bool sameBits(const V& a, const V& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
 }
 
-// Two overlapping grids of textured materials under a point light, and an untextured one:
+// Overlapping grids of textured materials under a point light, and an untextured one:
 // every wrap mode, both uv sets, KHR_texture_transform, sRGB and linear images of odd
-// sizes (1 and 2 texels wide too), uvs far outside [0, 1], vertex colours, metallic and roughness from a texture.
+// sizes (1 and 2 texels wide too) and of powers of two, uvs far outside [0, 1], vertex
+// colours, metallic and roughness from a texture.
 scene::Scene texturedPlanes() {
     scene::Scene s;
     uint32_t seed = 12345;
@@ -112,8 +113,14 @@ scene::Scene texturedPlanes() {
     b.metallicFactor = 0.1f;
     scene::Material plain;
     plain.baseColorFactor = {0.2f, 0.5f, 0.3f, 1.0f};
-    s.materials = {a, b, plain};
-    for (int m = 0; m < 3; ++m) {
+    // Sizes of powers of two, whose repeat and mirrored wraps take the texel number's low
+    // bits (shade_isa.cpp wrapTexels), on a smaller fourth grid in front of the others.
+    scene::Material c;
+    c.baseColorTexture = ref(image(8, 4, true), W::Repeat, W::MirroredRepeat, 0, 0.9f);
+    c.metallicRoughnessTexture = ref(image(2, 16, false), W::MirroredRepeat, W::Repeat, 1, -0.5f);
+    c.roughnessFactor = 0.6f;
+    s.materials = {a, b, plain, c};
+    for (int m = 0; m < 4; ++m) {
         scene::Primitive grid = scene::makeGrid(12, 9, 0.3f, uint32_t(m + 1));
         grid.uv0.clear();
         grid.uv1.clear();
@@ -121,10 +128,11 @@ scene::Scene texturedPlanes() {
             grid.uv0.push_back({p.x * 9.0f - 2.3f, p.y * -5.0f + 1.1f});
             grid.uv1.push_back({p.y * 3.0f + 0.2f, p.x * 4.0f - 6.5f});
             grid.colors.push_back({0.5f + 0.5f * p.x, 0.7f, 1.0f - 0.4f * p.y, 1.0f});
-            p = p * 4.0f - glm::vec3(2.0f, 2.0f, 0.0f);
+            p = m < 3 ? p * 4.0f - glm::vec3(2.0f, 2.0f, 0.0f) : p * 1.5f;
         }
         grid.material = m;
-        const glm::dmat4 place = glm::translate(glm::dmat4(1.0), glm::dvec3(0.9 * m - 0.9, 0.5 * m, 0.01 * m));
+        const glm::dmat4 place = glm::translate(
+            glm::dmat4(1.0), m < 3 ? glm::dvec3(0.9 * m - 0.9, 0.5 * m, 0.01 * m) : glm::dvec3(-0.6, -0.7, 0.05));
         scene::addMesh(s, grid, glm::rotate(place, 0.3 * m, glm::dvec3(0, 0, 1)));
     }
     scene::Light light;
@@ -473,8 +481,15 @@ TEST(Kernels, TexturedShadingMatchesTheScalarReferenceOnEveryIsa) {
     renderTexturedOnEveryIsa(scenes, [&](const scene::Scene& s, Isa isa, Renderer& r, const VisibilityBuffer& vb,
                                          const FrameTargets& kernel, const FrameTargets& reference) {
         size_t covered = 0;
-        for (uint32_t id : vb.instId) covered += id != kNoId;
+        std::vector<size_t> perInstance(s.instanceCount);
+        for (uint32_t id : vb.instId) {
+            covered += id != kNoId;
+            if (id < perInstance.size()) ++perInstance[id];
+        }
         EXPECT_GT(covered, vb.instId.size() / 20) << s.sourcePath;
+        if (s.sourcePath.empty()) {  // the planes: every grid in view, the fourth too
+            for (size_t i = 0; i < perInstance.size(); ++i) EXPECT_GT(perInstance[i], 2000u) << i;
+        }
         EXPECT_LT(worstRelativeError(kernel, reference), 2e-3) << s.sourcePath << " " << isaName(isa);
 
         ShadeData data;
@@ -633,7 +648,7 @@ TEST(Kernels, TexelsArePrefetchedForImagesPastTheCacheAlone) {
             if (m.baseTexture >= 0) flags.push_back(m.prefetchTexels);
         return flags;
     };
-    const std::vector<uint32_t> none{0u, 0u}, first{1u, 0u};  // the planes' textured materials a, b
+    const std::vector<uint32_t> none{0u, 0u, 0u}, first{1u, 0u, 0u};  // the planes' textured materials a, b, c
     EXPECT_EQ(prefetching(texturedPlanes()), none);
     // The planes with material a's base colour (sRGB) or metallic-roughness (linear) image
     // replaced by a row of `texels` texels.
